@@ -187,11 +187,33 @@ fn progress_reports_every_phase() {
     let phases: Vec<&str> = seen.iter().map(|(p, _)| p.as_str()).collect();
     println!("{phases:?}");
     assert_eq!(phases.len(), 13);
-    assert_eq!(phases[0], "textbook.beta");
     assert_eq!(*phases.last().unwrap(), "done");
-    assert!(seen.windows(2).all(|w| w[0].1 < w[1].1));
-    assert_eq!(seen.last().unwrap().1, 1.0);
-    // The stats name the same phases.
+    // Constants finish in any order (they run in parallel), each reported once, with
+    // the share done rising to 1.
+    assert!(seen[..12].windows(2).all(|w| w[0].1 < w[1].1));
+    assert_eq!(seen[11].1, 1.0);
+    // The stats name the same phases, in the order of the tables.
     let names: Vec<&str> = b.stats.iter().map(|s| s.name.as_str()).collect();
-    assert_eq!(names, phases[..12].to_vec());
+    let mut sorted = phases[..12].to_vec();
+    sorted.sort_unstable();
+    let mut expected = names.clone();
+    expected.sort_unstable();
+    assert_eq!(sorted, expected);
+    assert_eq!(
+        names,
+        [
+            "textbook.beta",
+            "textbook.kM",
+            "textbook.kC1",
+            "textbook.kC2",
+            "textbook.kg",
+            "tight.lambda_max",
+            "tight.lambda_min",
+            "tight.kg",
+            "tight.k_prime",
+            "tight.kM",
+            "tight.kC1",
+            "tight.kC2",
+        ]
+    );
 }

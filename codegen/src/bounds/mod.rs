@@ -22,13 +22,19 @@
 //!
 //! Every constant is a supremum of a function over a box (an infimum for λmin). It is
 //! computed by deterministic best-first branch-and-bound: each box gets a certified upper
-//! bound from outward-rounded interval arithmetic ([`interval`]) and a sampled value (the
-//! exact function value, computed in floating point, at the box midpoint; corners of the
-//! root box are sampled too). `certified` is the largest bound left when the search stops,
+//! bound from outward-rounded interval arithmetic ([`interval`]) — on boxes whose sides
+//! are all at most 1 wide, from first-order affine forms intersected with intervals
+//! ([`affine`]), which keep the dependence on each coordinate and so do not grow with
+//! every link of a chain — and a sampled value (the exact function value, computed in
+//! floating point, at the box midpoint; corners of the root box are sampled too). A box
+//! is bisected along the coordinate the function varies most along (sampled a quarter
+//! width either side of the midpoint), among the sides at least a quarter as wide,
+//! relative to the root, as the widest; face coordinates of the multilinear norms are
+//! bisected widest first. `certified` is the largest bound left when the search stops,
 //! `sampled` the best sampled value, so `sampled ≤ true value ≤ certified` (reversed for
 //! λmin). The search stops when the gap is below the relative tolerance or after
 //! [`BoundsOptions::max_boxes`] boxes; an unconverged search still returns a valid,
-//! looser, certified value.
+//! looser, certified value. The constants are independent searches and run in parallel.
 //!
 //! - Eigenvalues of an interval matrix: with centre `Mc` and radius `R`,
 //!   λmax(M) ≤ λmax(Mc) + ‖R‖₂ (Weyl), where λmax(Mc) is proven by an interval
@@ -59,6 +65,7 @@
 //! clones the model's graph and differentiates in the clone, so the [`Model`] and the
 //! [`Dynamics`] are left untouched.
 
+pub mod affine;
 pub mod interval;
 pub mod linalg;
 mod search;
@@ -67,6 +74,7 @@ pub use interval::{eval_intervals, next_down, next_up, Interval, IntervalEvaluat
 
 use crate::expr::{Evaluator, Graph, NodeId};
 use crate::model::{CoordinateKind, Dynamics, Model};
+use affine::AffineEvaluator;
 use search::{maximize, Objective, SearchLimits};
 use std::f64::consts::PI;
 
@@ -418,6 +426,11 @@ pub fn domain_box(model: &Model, domain: Domain) -> Vec<Option<(f64, f64)>> {
         .collect()
 }
 
+/// Boxes whose every side is at most this wide are evaluated with affine forms
+/// ([`affine`]), wider ones with plain intervals: over wide boxes the forms' remainders
+/// swamp their linear parts, and they cost several interval evaluations.
+const AFFINE_MAX_WIDTH: f64 = 1.0;
+
 /// An objective with its root boxes, or why the constant is unbounded.
 type Prepared<'a> = Result<(Box<dyn Objective + 'a>, Vec<Vec<Interval>>), String>;
 
@@ -442,6 +455,7 @@ struct Space<'a> {
     var_box: Vec<Interval>,
     var_pt: Vec<f64>,
     ieval: IntervalEvaluator,
+    affine: AffineEvaluator,
     peval: Evaluator,
 }
 
@@ -489,10 +503,11 @@ impl<'a> Ctx<'a> {
             graph: self.graph,
             dims,
             root,
+            ieval: IntervalEvaluator::new(self.graph, outputs),
+            affine: AffineEvaluator::new(self.graph, outputs, &vars),
             vars,
             var_box,
             var_pt,
-            ieval: IntervalEvaluator::new(self.graph, outputs),
             peval: Evaluator::new(self.graph, outputs),
         })
     }
@@ -503,7 +518,11 @@ impl Space<'_> {
         for (k, &v) in self.vars.iter().enumerate() {
             self.var_box[v] = b[k];
         }
-        self.ieval.eval_into(self.graph, &self.var_box, out);
+        if b.iter().all(|x| x.hi - x.lo <= AFFINE_MAX_WIDTH) {
+            self.affine.eval_into(self.graph, &self.var_box, out);
+        } else {
+            self.ieval.eval_into(self.graph, &self.var_box, out);
+        }
     }
 
     fn eval_point(&mut self, p: &[f64]) -> Vec<f64> {
@@ -657,6 +676,10 @@ impl Objective for Multilinear<'_> {
         fine.min(crude)
     }
 
+    fn coordinate_dims(&self) -> usize {
+        self.space.dims.len()
+    }
+
     fn sample(&mut self, p: &[f64]) -> f64 {
         let d = self.space.dims.len();
         let a = self.space.eval_point(&p[..d]);
@@ -692,9 +715,109 @@ pub fn compute_bounds(model: &Model, dynamics: &Dynamics, options: &BoundsOption
     compute_bounds_with_progress(model, dynamics, options, &mut |_, _| {})
 }
 
-/// Like [`compute_bounds`], calling `progress(phase, fraction)` before each constant
-/// (`phase` names it, e.g. `"tight.kC1"`; `fraction` in [0, 1] is the share of constants
-/// done) and once with `("done", 1.0)` at the end.
+/// What one constant maximises.
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    /// max |fᵢ(q)| over the outputs.
+    EntryMax,
+    /// sup λmax(M(q)) (`min = false`) or sup −λmin(M(q)).
+    SymEig { min: bool },
+    /// sup ‖f(q)‖₂.
+    VecNorm,
+    /// The norm of a multilinear map with `m` vector arguments besides `y`.
+    Multilinear { m: usize },
+}
+
+/// `(certified, sampled)` or why the constant is unbounded, and the work spent.
+type JobResult = (Result<(f64, f64), String>, SearchStats);
+
+/// One constant's search.
+struct Job {
+    name: &'static str,
+    kind: Kind,
+    outputs: Vec<NodeId>,
+    what: &'static str,
+    limits: SearchLimits,
+}
+
+impl Ctx<'_> {
+    /// Runs one search: `(certified, sampled)` or why the constant is unbounded.
+    fn run(&self, job: &Job, n: usize) -> JobResult {
+        let prepared: Prepared<'_> = self.space(&job.outputs, job.what).map(|space| {
+            let root = vec![space.root.clone()];
+            match job.kind {
+                Kind::EntryMax => {
+                    let o: Box<dyn Objective> = Box::new(EntryMax {
+                        space,
+                        buf: Vec::new(),
+                    });
+                    (o, root)
+                }
+                Kind::SymEig { min } => {
+                    let o: Box<dyn Objective> = Box::new(SymEig {
+                        space,
+                        n,
+                        min,
+                        buf: Vec::new(),
+                    });
+                    (o, root)
+                }
+                Kind::VecNorm => {
+                    let o: Box<dyn Objective> = Box::new(VecNorm {
+                        space,
+                        buf: Vec::new(),
+                    });
+                    (o, root)
+                }
+                Kind::Multilinear { m } => {
+                    let ml = Multilinear {
+                        space,
+                        n,
+                        m,
+                        rows: n,
+                        cols: n,
+                        buf: Vec::new(),
+                    };
+                    let roots = ml.roots();
+                    let o: Box<dyn Objective> = Box::new(ml);
+                    (o, roots)
+                }
+            }
+        });
+        let (mut obj, roots) = match prepared {
+            Ok(p) => p,
+            Err(e) => {
+                let stats = SearchStats {
+                    name: job.name.to_string(),
+                    boxes: 0,
+                    converged: true,
+                };
+                return (Err(e), stats);
+            }
+        };
+        let out = maximize(obj.as_mut(), roots, job.limits);
+        let stats = SearchStats {
+            name: job.name.to_string(),
+            boxes: out.boxes,
+            converged: out.converged,
+        };
+        if !out.upper.is_finite() {
+            let e = format!(
+                "{}: the interval bound is not finite over the domain (an expression may be unbounded or divide by zero there)",
+                job.name
+            );
+            return (Err(e), stats);
+        }
+        (Ok((out.upper, out.sampled)), stats)
+    }
+}
+
+/// Like [`compute_bounds`], calling `progress(phase, fraction)` each time a constant is
+/// done (`phase` names it, e.g. `"tight.kC1"`; `fraction` in (0, 1] is the share of
+/// constants done) and once with `("done", 1.0)` at the end. The constants are computed
+/// on up to [`std::thread::available_parallelism`] threads; each search is independent
+/// and deterministic, so the results do not depend on the number of threads, only the
+/// order of the progress calls does.
 pub fn compute_bounds_with_progress(
     model: &Model,
     dynamics: &Dynamics,
@@ -725,129 +848,186 @@ pub fn compute_bounds_with_progress(
         var_box: var_pt.iter().map(|&x| Interval::point(x)).collect(),
         var_pt,
     };
-    let textbook_limits = SearchLimits {
+    let textbook = SearchLimits {
         max_boxes: options.max_boxes,
         rel_tol: options.textbook_tol,
         abs_tol: 1e-12,
     };
-    let tight_limits = SearchLimits {
+    let tight = SearchLimits {
         max_boxes: options.max_boxes,
         rel_tol: options.tight_tol,
         abs_tol: 1e-12,
     };
-    let mut stats = Vec::new();
-    let total = 12.0;
-    let mut step = 0.0;
-    let mut run = |name: &str,
-                   obj: Prepared<'_>,
-                   limits: SearchLimits,
-                   stats: &mut Vec<SearchStats>|
-     -> Result<(f64, f64), String> {
-        progress(name, step / total);
-        step += 1.0;
-        let (mut obj, roots) = obj?;
-        let out = maximize(obj.as_mut(), roots, limits);
-        stats.push(SearchStats {
-            name: name.to_string(),
-            boxes: out.boxes,
-            converged: out.converged,
-        });
-        if !out.upper.is_finite() {
-            return Err(format!(
-                "{name}: the interval bound is not finite over the domain (an expression may be unbounded or divide by zero there)"
-            ));
+    // Slices k of ∂M/∂qₖ: (i, j) ↦ ∂Mᵢⱼ/∂qₖ.
+    let mut dm_slices = Vec::with_capacity(n * n * n);
+    for k in 0..n {
+        for i in 0..n {
+            for j in 0..n {
+                dm_slices.push(dynamics.dm(i, j, k));
+            }
         }
-        Ok((out.upper, out.sampled))
+    }
+    // Slices i of Γᵢ: (k, j) ↦ cᵢⱼₖ.
+    let mut c_slices = Vec::with_capacity(n * n * n);
+    for i in 0..n {
+        for k in 0..n {
+            for j in 0..n {
+                c_slices.push(dynamics.c(i, j, k));
+            }
+        }
+    }
+    // Slices (l, i) of ∂Γᵢ/∂qₗ: (k, j) ↦ ∂cᵢⱼₖ/∂qₗ.
+    let mut dc_slices = Vec::with_capacity(n * n * n * n);
+    for l in 0..n {
+        for i in 0..n {
+            for k in 0..n {
+                for j in 0..n {
+                    dc_slices.push(dchris[((i * n + j) * n + k) * n + l]);
+                }
+            }
+        }
+    }
+    const CHRISTOFFEL: &str = "c_ijk (Christoffel symbols)";
+    let job = |name, kind, outputs: &[NodeId], what, limits| Job {
+        name,
+        kind,
+        outputs: outputs.to_vec(),
+        what,
+        limits,
     };
-    let entry_max = |outputs: &[NodeId], what: &str| {
-        ctx.space(outputs, what).map(|space| {
-            let roots = vec![space.root.clone()];
-            let o: Box<dyn Objective> = Box::new(EntryMax {
-                space,
-                buf: Vec::new(),
+    // In the order of the tables; `stats` keeps it.
+    let jobs = vec![
+        job("textbook.beta", Kind::EntryMax, &model.mass, "M", textbook),
+        job(
+            "textbook.kM",
+            Kind::EntryMax,
+            &dynamics.dmass,
+            "∂M/∂q",
+            textbook,
+        ),
+        job(
+            "textbook.kC1",
+            Kind::EntryMax,
+            &dynamics.christoffel,
+            CHRISTOFFEL,
+            textbook,
+        ),
+        job("textbook.kC2", Kind::EntryMax, &dchris, "∂c/∂q", textbook),
+        job("textbook.kg", Kind::EntryMax, &dgrav, "∂g/∂q", textbook),
+        job(
+            "tight.lambda_max",
+            Kind::SymEig { min: false },
+            &model.mass,
+            "M",
+            tight,
+        ),
+        job(
+            "tight.lambda_min",
+            Kind::SymEig { min: true },
+            &model.mass,
+            "M",
+            tight,
+        ),
+        job(
+            "tight.kg",
+            Kind::Multilinear { m: 0 },
+            &dgrav,
+            "∂g/∂q",
+            tight,
+        ),
+        job(
+            "tight.k_prime",
+            Kind::VecNorm,
+            &dynamics.gravity,
+            "g",
+            tight,
+        ),
+        job(
+            "tight.kM",
+            Kind::Multilinear { m: 1 },
+            &dm_slices,
+            "∂M/∂q",
+            tight,
+        ),
+        job(
+            "tight.kC1",
+            Kind::Multilinear { m: 1 },
+            &c_slices,
+            CHRISTOFFEL,
+            tight,
+        ),
+        job(
+            "tight.kC2",
+            Kind::Multilinear { m: 2 },
+            &dc_slices,
+            "∂c/∂q",
+            tight,
+        ),
+    ];
+    // The Christoffel derivatives are the most work: start them first.
+    let mut start_order: Vec<usize> = (0..jobs.len()).collect();
+    start_order.sort_by_key(|&i| std::cmp::Reverse(jobs[i].outputs.len()));
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |t| t.get())
+        .min(jobs.len());
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut results: Vec<Option<JobResult>> = (0..jobs.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::channel();
+        for _ in 0..threads {
+            let tx = tx.clone();
+            let (ctx, jobs, next, start_order) = (&ctx, &jobs, &next, &start_order);
+            scope.spawn(move || loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(&i) = start_order.get(k) else {
+                    break;
+                };
+                if tx.send((i, ctx.run(&jobs[i], n))).is_err() {
+                    break;
+                }
             });
-            (o, roots)
-        })
-    };
-    let scaled = |r: Result<(f64, f64), String>, k: f64| match r {
+        }
+        drop(tx);
+        let mut done = 0.0;
+        for (i, r) in rx {
+            done += 1.0;
+            progress(jobs[i].name, done / jobs.len() as f64);
+            results[i] = Some(r);
+        }
+    });
+    let mut stats = Vec::with_capacity(jobs.len());
+    let mut values = Vec::with_capacity(jobs.len());
+    for r in results {
+        let (v, s) = r.expect("every job ran");
+        values.push(v);
+        stats.push(s);
+    }
+    let nf = n as f64;
+    let scaled = |r: &Result<(f64, f64), String>, k: f64| match r {
+        Ok((c, s)) if k == 1.0 => Value::Certified {
+            certified: *c,
+            sampled: *s,
+        },
         Ok((c, s)) => Value::Certified {
-            certified: (Interval::point(c) * Interval::point(k)).hi,
+            certified: (Interval::point(*c) * Interval::point(k)).hi,
             sampled: s * k,
         },
-        Err(e) => Value::Unbounded(e),
+        Err(e) => Value::Unbounded(e.clone()),
     };
-    let nf = n as f64;
-    let beta = run(
-        "textbook.beta",
-        entry_max(&model.mass, "M"),
-        textbook_limits,
-        &mut stats,
-    );
-    let beta = scaled(beta, nf);
-    let k_m = run(
-        "textbook.kM",
-        entry_max(&dynamics.dmass, "∂M/∂q"),
-        textbook_limits,
-        &mut stats,
-    );
-    let k_m = scaled(k_m, nf * nf);
-    let k_c1 = run(
-        "textbook.kC1",
-        entry_max(&dynamics.christoffel, "c_ijk (Christoffel symbols)"),
-        textbook_limits,
-        &mut stats,
-    );
-    let k_c1 = scaled(k_c1, nf * nf);
-    let k_c2 = run(
-        "textbook.kC2",
-        entry_max(&dchris, "∂c/∂q"),
-        textbook_limits,
-        &mut stats,
-    );
-    let k_c2 = scaled(k_c2, nf * nf * nf);
-    let k_g = run(
-        "textbook.kg",
-        entry_max(&dgrav, "∂g/∂q"),
-        textbook_limits,
-        &mut stats,
-    );
-    let k_g = scaled(k_g, nf);
     let textbook = TextbookBounds {
-        beta,
-        k_m,
-        k_c1,
-        k_c2,
-        k_g,
+        beta: scaled(&values[0], nf),
+        k_m: scaled(&values[1], nf * nf),
+        k_c1: scaled(&values[2], nf * nf),
+        k_c2: scaled(&values[3], nf * nf * nf),
+        k_g: scaled(&values[4], nf),
     };
-
-    let sym = |min: bool| {
-        ctx.space(&model.mass, "M").map(|space| {
-            let roots = vec![space.root.clone()];
-            let o: Box<dyn Objective> = Box::new(SymEig {
-                space,
-                n,
-                min,
-                buf: Vec::new(),
-            });
-            (o, roots)
-        })
-    };
-    let plain = |r: Result<(f64, f64), String>| match r {
-        Ok((certified, sampled)) => Value::Certified { certified, sampled },
-        Err(e) => Value::Unbounded(e),
-    };
-    let lambda_max = plain(run(
-        "tight.lambda_max",
-        sym(false),
-        tight_limits,
-        &mut stats,
-    ));
-    let lambda_min = match run("tight.lambda_min", sym(true), tight_limits, &mut stats) {
+    let lambda_max = scaled(&values[5], 1.0);
+    let lambda_min = match &values[6] {
         Ok((c, s)) => Value::Certified {
             certified: -c,
             sampled: -s,
         },
-        Err(e) => Value::Unbounded(e),
+        Err(e) => Value::Unbounded(e.clone()),
     };
     let k_m_prime = match (&lambda_max, &lambda_min) {
         (
@@ -865,96 +1045,15 @@ pub fn compute_bounds_with_progress(
         },
         (Value::Unbounded(e), _) | (_, Value::Unbounded(e)) => Value::Unbounded(e.clone()),
     };
-    let multilinear = |outputs: Vec<NodeId>, m: usize, what: &str| {
-        ctx.space(&outputs, what).map(|space| {
-            let ml = Multilinear {
-                space,
-                n,
-                m,
-                rows: n,
-                cols: n,
-                buf: Vec::new(),
-            };
-            let roots = ml.roots();
-            let o: Box<dyn Objective> = Box::new(ml);
-            (o, roots)
-        })
-    };
-    let k_g_tight = plain(run(
-        "tight.kg",
-        multilinear(dgrav.clone(), 0, "∂g/∂q"),
-        tight_limits,
-        &mut stats,
-    ));
-    let k_prime = plain(run(
-        "tight.k_prime",
-        ctx.space(&dynamics.gravity, "g").map(|space| {
-            let roots = vec![space.root.clone()];
-            let o: Box<dyn Objective> = Box::new(VecNorm {
-                space,
-                buf: Vec::new(),
-            });
-            (o, roots)
-        }),
-        tight_limits,
-        &mut stats,
-    ));
-    // Slices k of ∂M/∂qₖ: (i, j) ↦ ∂Mᵢⱼ/∂qₖ.
-    let mut dm_slices = Vec::with_capacity(n * n * n);
-    for k in 0..n {
-        for i in 0..n {
-            for j in 0..n {
-                dm_slices.push(dynamics.dm(i, j, k));
-            }
-        }
-    }
-    let k_m_tight = plain(run(
-        "tight.kM",
-        multilinear(dm_slices, 1, "∂M/∂q"),
-        tight_limits,
-        &mut stats,
-    ));
-    // Slices i of Γᵢ: (k, j) ↦ cᵢⱼₖ.
-    let mut c_slices = Vec::with_capacity(n * n * n);
-    for i in 0..n {
-        for k in 0..n {
-            for j in 0..n {
-                c_slices.push(dynamics.c(i, j, k));
-            }
-        }
-    }
-    let k_c1_tight = plain(run(
-        "tight.kC1",
-        multilinear(c_slices, 1, "c_ijk (Christoffel symbols)"),
-        tight_limits,
-        &mut stats,
-    ));
-    // Slices (l, i) of ∂Γᵢ/∂qₗ: (k, j) ↦ ∂cᵢⱼₖ/∂qₗ.
-    let mut dc_slices = Vec::with_capacity(n * n * n * n);
-    for l in 0..n {
-        for i in 0..n {
-            for k in 0..n {
-                for j in 0..n {
-                    dc_slices.push(dchris[((i * n + j) * n + k) * n + l]);
-                }
-            }
-        }
-    }
-    let k_c2_tight = plain(run(
-        "tight.kC2",
-        multilinear(dc_slices, 2, "∂c/∂q"),
-        tight_limits,
-        &mut stats,
-    ));
     let tight = TightBounds {
         lambda_min,
         lambda_max,
-        k_m: k_m_tight,
+        k_m: scaled(&values[9], 1.0),
         k_m_prime,
-        k_c1: k_c1_tight,
-        k_c2: k_c2_tight,
-        k_g: k_g_tight,
-        k_prime,
+        k_c1: scaled(&values[10], 1.0),
+        k_c2: scaled(&values[11], 1.0),
+        k_g: scaled(&values[7], 1.0),
+        k_prime: scaled(&values[8], 1.0),
     };
     let residual = if options.qd_max.is_some() || options.qdd_max.is_some() {
         Some(residual_bounds(

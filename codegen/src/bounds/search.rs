@@ -3,13 +3,13 @@
 //! An [`Objective`] gives a certified upper bound of a function over a box and the
 //! function's value at a point. The search keeps all boxes in a priority queue ordered by
 //! upper bound (ties by creation order), always bisects the box with the largest bound
-//! along its widest side relative to its root box, and stops when the largest bound is
+//! (along the side chosen by `split_dimension`), and stops when the largest bound is
 //! within tolerance of the best value seen, when no box can be split, or when the box
 //! budget is spent. The certified result is then the largest bound left in the queue,
 //! which is at least the supremum over the union of the root boxes. The sampled result is
-//! the best value at an evaluated point (root corners, box midpoints and, when the search
-//! did not converge, a short compass search from the best point), a lower bound of the
-//! supremum.
+//! the best value at an evaluated point (root corners, box midpoints, the probes of the
+//! side choice and, when the search did not converge, a short compass search from the
+//! best point), a lower bound of the supremum.
 
 use super::interval::Interval;
 use std::cmp::Ordering;
@@ -21,6 +21,11 @@ pub(crate) trait Objective {
     fn upper(&mut self, b: &[Interval]) -> f64;
     /// The function's value at the point `p` (NaN when undefined there).
     fn sample(&mut self, p: &[f64]) -> f64;
+    /// How many leading box dimensions are coordinates, split where the function varies
+    /// most; the others (e.g. the faces of a unit sphere) are split widest first.
+    fn coordinate_dims(&self) -> usize {
+        usize::MAX
+    }
 }
 
 /// Work and tolerance of one search.
@@ -189,16 +194,14 @@ pub(crate) fn maximize(
         if splittable.is_empty() {
             break (top.upper, false);
         }
-        // Bisect the widest side, relative to the root box.
-        let d = *splittable
-            .iter()
-            .max_by(|&&a, &&b| {
-                let r = &roots[top.root];
-                let wa = (top.bx[a].hi - top.bx[a].lo) / (r[a].hi - r[a].lo);
-                let wb = (top.bx[b].hi - top.bx[b].lo) / (r[b].hi - r[b].lo);
-                wa.total_cmp(&wb).then(b.cmp(&a))
-            })
-            .expect("a side");
+        let d = split_dimension(
+            obj,
+            &top.bx,
+            &roots[top.root],
+            &splittable,
+            top.root,
+            &mut best,
+        );
         let (left, right) = halves(d);
         let ul = eval(obj, &left, top.root, &mut best, &mut boxes);
         let ur = eval(obj, &right, top.root, &mut best, &mut boxes);
@@ -218,6 +221,72 @@ pub(crate) fn maximize(
         sampled: best.value,
         boxes,
         converged,
+    }
+}
+
+/// The side to bisect. The widest side relative to the root box when that is not a
+/// coordinate ([`Objective::coordinate_dims`]); otherwise, among the coordinate sides at
+/// least a quarter as wide (relatively) as the widest, the one along which the function
+/// varies most between the box's midpoint and the points a quarter width away on either
+/// side (these points are offered as samples too), falling back to the widest side when
+/// none varies. Only the choice of side depends on it, never a certified value.
+fn split_dimension(
+    obj: &mut dyn Objective,
+    bx: &[Interval],
+    root: &[Interval],
+    splittable: &[usize],
+    root_index: usize,
+    best: &mut Best,
+) -> usize {
+    let mid = midpoint(bx);
+    let f0 = obj.sample(&mid);
+    let relative = |d: usize| (bx[d].hi - bx[d].lo) / (root[d].hi - root[d].lo);
+    let widest_side = *splittable
+        .iter()
+        .max_by(|&&a, &&b| relative(a).total_cmp(&relative(b)).then(b.cmp(&a)))
+        .expect("a side");
+    let coords = obj.coordinate_dims();
+    if widest_side >= coords {
+        return widest_side;
+    }
+    let widest = relative(widest_side);
+    let mut choice: Option<(f64, f64, usize)> = None;
+    if f0.is_finite() {
+        // Sides much narrower than the widest are left alone, so no side is starved.
+        for &d in splittable
+            .iter()
+            .filter(|&&d| d < coords && relative(d) >= 0.25 * widest)
+        {
+            let q = 0.25 * (bx[d].hi - bx[d].lo);
+            let mut spread = 0.0f64;
+            for dir in [-1.0, 1.0] {
+                let mut p = mid.clone();
+                p[d] = (p[d] + dir * q).clamp(bx[d].lo, bx[d].hi);
+                let v = obj.sample(&p);
+                spread = if v.is_finite() {
+                    spread.max((v - f0).abs())
+                } else {
+                    f64::INFINITY
+                };
+                if v > best.value {
+                    best.value = v;
+                    best.point = p;
+                    best.root = root_index;
+                }
+            }
+            let key = (spread, relative(d), d);
+            let better = match choice {
+                None => true,
+                Some((s, r, _)) => spread > s || (spread == s && key.1 > r),
+            };
+            if better {
+                choice = Some(key);
+            }
+        }
+    }
+    match choice {
+        Some((s, _, d)) if s > 0.0 => d,
+        _ => widest_side,
     }
 }
 
