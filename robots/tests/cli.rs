@@ -239,6 +239,30 @@ fn bounds_json_reproduces_table_5_2_and_has_the_documented_shape() {
     // The pendulum: k_g = mgl = 1 and k' = 1 exactly (up to outward rounding).
     assert!((num(&only["tight"]["kg"]["certified"]) - 1.0).abs() < 1e-9);
     assert!((num(&only["tight"]["k_prime"]["certified"]) - 1.0).abs() < 1e-9);
+    // A search stopped by the work limit is named, with what to do about it.
+    let text = eldyn(&[
+        "bounds",
+        "pelican",
+        "--method",
+        "tight",
+        "--max-boxes",
+        "50",
+    ]);
+    assert!(text.status.success());
+    let text = String::from_utf8(text.stdout).expect("UTF-8");
+    let note = text
+        .lines()
+        .find(|l| l.starts_with("stopped at the work limit of 50 boxes"))
+        .unwrap_or_else(|| panic!("no work-limit note in\n{text}"));
+    assert!(
+        note.contains("tight.kC1") && !note.contains("textbook."),
+        "{note}"
+    );
+    assert!(text.contains("raise --max-boxes"));
+    let converged = eldyn(&["bounds", "pendulum"]);
+    assert!(!String::from_utf8(converged.stdout)
+        .expect("UTF-8")
+        .contains("work limit"));
     assert_eq!(eldyn(&["bounds", "nonexistent"]).status.code(), Some(2));
     assert_eq!(
         eldyn(&["bounds", "pelican", "--method", "loose"])

@@ -187,6 +187,27 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
             row(n, v);
         }
     }
+    let shown = |name: &str| match method {
+        "textbook" => name.starts_with("textbook."),
+        "tight" => name.starts_with("tight."),
+        _ => true,
+    };
+    let open: Vec<&str> = b
+        .stats
+        .iter()
+        .filter(|s| !s.converged && shown(&s.name))
+        .map(|s| s.name.as_str())
+        .collect();
+    if !open.is_empty() {
+        println!(
+            "stopped at the work limit of {} boxes before the tolerance: {}.\n\
+             Their values are certified; the gap column shows how far each may still be from \
+             the true constant. To narrow it, raise --max-boxes, or bound over the working \
+             range (--domain limits, with that range as the joint limits).",
+            options.max_boxes,
+            open.join(", ")
+        );
+    }
     println!(
         "({:.2} s; λmin is certified from below, every other value from above)",
         start.elapsed().as_secs_f64()
