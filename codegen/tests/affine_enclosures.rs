@@ -1,6 +1,7 @@
 //! Affine enclosures of every bundled model's M, Christoffel symbols, g and τ contain the
 //! values at random points of random boxes, are never wider than interval arithmetic's,
-//! and on narrow boxes of the deep trees are much narrower.
+//! and on narrow boxes of the deep trees are much narrower; the trigonometric forms of M
+//! and g contain the values too and are much narrower over full periods.
 
 use eldyn_codegen::bounds::affine::AffineEvaluator;
 use eldyn_codegen::bounds::{Interval, IntervalEvaluator};
@@ -113,6 +114,76 @@ fn affine_enclosures_contain_the_values_and_beat_intervals() {
                 narrow_wins * 10 >= narrow_total * 9,
                 "{name}: affine forms should win on narrow boxes of a deep tree"
             );
+        }
+    }
+}
+
+#[test]
+fn trigonometric_forms_contain_the_values_and_are_narrow_over_full_periods() {
+    use eldyn_codegen::bounds::fourier::TrigForms;
+    use eldyn_codegen::CoordinateKind;
+    let mut rng = Rng(13);
+    for path in descriptions() {
+        let name = path.file_name().unwrap().to_str().unwrap().to_string();
+        let mut model = eldyn_codegen::load(&path, &name).expect("load");
+        let dynamics = model.dynamics();
+        let g = &model.graph;
+        let base = g.default_assignment();
+        let vars: Vec<Interval> = base.iter().map(|&x| Interval::point(x)).collect();
+        let coords: Vec<usize> = model.q.iter().map(|v| v.index()).collect();
+        for (what, outputs) in [("M", &model.mass), ("g", &dynamics.gravity)] {
+            let Some(mut forms) = TrigForms::new(g, outputs, &coords, &vars, 50_000_000) else {
+                // Prismatic coordinates (the boom crane's rope) are not trigonometric.
+                assert!(
+                    model
+                        .coordinates
+                        .iter()
+                        .any(|c| c.limits.is_some() && c.kind != CoordinateKind::Revolute),
+                    "{name}: {what} should have trigonometric forms"
+                );
+                continue;
+            };
+            let mut pe = Evaluator::new(g, outputs);
+            let mut ia = IntervalEvaluator::new(g, outputs);
+            let (mut out, mut out_ia) = (Vec::new(), Vec::new());
+            for trial in 0..40 {
+                let w = if trial == 0 {
+                    2.0 * std::f64::consts::PI
+                } else {
+                    rng.uniform(0.01, 3.0)
+                };
+                let bx: Vec<Interval> = coords
+                    .iter()
+                    .map(|_| {
+                        let c = rng.uniform(-3.0, 3.0);
+                        Interval::new(c - w / 2.0, c + w / 2.0)
+                    })
+                    .collect();
+                forms.eval_into(&bx, &mut out);
+                if trial == 0 && model.dof() >= 6 {
+                    let mut full = vars.clone();
+                    for (k, &v) in coords.iter().enumerate() {
+                        full[v] = bx[k];
+                    }
+                    ia.eval_into(g, &full, &mut out_ia);
+                    let wf: f64 = out.iter().map(|x| x.hi - x.lo).sum();
+                    let wi: f64 = out_ia.iter().map(|x| x.hi - x.lo).sum();
+                    println!("{name} {what}: full-period width {wf:.3} vs intervals {wi:.3}");
+                    // Measured: Panda M 52 vs 1085, g 240 vs 447; PUMA M 11 vs 127,
+                    // g 118 vs 149; UR5 M 17 vs 169.
+                    let ratio = if what == "M" { 0.2 } else { 0.9 };
+                    assert!(wf < ratio * wi, "{name} {what}: {wf} vs {wi}");
+                }
+                let mut p = base.clone();
+                for _ in 0..25 {
+                    for (k, &v) in coords.iter().enumerate() {
+                        p[v] = rng.uniform(bx[k].lo, bx[k].hi);
+                    }
+                    for (k, (&x, e)) in pe.eval(g, &p).iter().zip(&out).enumerate() {
+                        assert!(e.contains(x), "{name} {what}[{k}] = {x} outside {e:?}");
+                    }
+                }
+            }
         }
     }
 }

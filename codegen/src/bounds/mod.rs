@@ -22,11 +22,9 @@
 //!
 //! Every constant is a supremum of a function over a box (an infimum for λmin). It is
 //! computed by deterministic best-first branch-and-bound: each box gets a certified upper
-//! bound from outward-rounded interval arithmetic ([`interval`]) — on boxes whose sides
-//! are all at most 1 wide, from first-order affine forms intersected with intervals
-//! ([`affine`]), which keep the dependence on each coordinate and so do not grow with
-//! every link of a chain — and a sampled value (the exact function value, computed in
-//! floating point, at the box midpoint; corners of the root box are sampled too). A box
+//! bound from enclosures of the quantities over the box (see below), and a sampled value
+//! (the exact function value, computed in floating point, at the box midpoint; corners of
+//! the root box are sampled too). A box
 //! is bisected along the coordinate the function varies most along (sampled a quarter
 //! width either side of the midpoint), among the sides at least a quarter as wide,
 //! relative to the root, as the widest; face coordinates of the multilinear norms are
@@ -36,6 +34,17 @@
 //! [`BoundsOptions::max_boxes`] boxes; an unconverged search still returns a valid,
 //! looser, certified value. The constants are independent searches and run in parallel.
 //!
+//! - Enclosures. When M is a trigonometric polynomial in its coordinates (every model of
+//!   revolute joints), all inertial quantities — M, ∂M/∂q, the Christoffel symbols
+//!   cᵢⱼₖ = ½(∂Mₖⱼ/∂qᵢ + ∂Mₖᵢ/∂qⱼ − ∂Mᵢⱼ/∂qₖ) and their derivatives — are enclosed through
+//!   the exact Fourier coefficients of M ([`fourier`]), the derived ones by exact
+//!   operations on those coefficients; likewise g and ∂g/∂q through those of g. Over a
+//!   full period that is within a small factor of the true range where interval
+//!   arithmetic on the expression graph is off by orders of magnitude for a 7-joint arm.
+//!   Otherwise the graph is evaluated in outward-rounded interval arithmetic
+//!   ([`interval`]). On boxes whose sides are all at most 1 wide, first-order affine forms
+//!   of the graph ([`affine`]) are intersected in: they keep the dependence on each
+//!   coordinate, so their overestimation shrinks with the square of the width.
 //! - Eigenvalues of an interval matrix: with centre `Mc` and radius `R`,
 //!   λmax(M) ≤ λmax(Mc) + ‖R‖₂ (Weyl), where λmax(Mc) is proven by an interval
 //!   Cholesky factorisation of `μI − Mc` for `μ` slightly above the Jacobi estimate, and
@@ -66,6 +75,7 @@
 //! [`Dynamics`] are left untouched.
 
 pub mod affine;
+pub mod fourier;
 pub mod interval;
 pub mod linalg;
 mod search;
@@ -75,6 +85,7 @@ pub use interval::{eval_intervals, next_down, next_up, Interval, IntervalEvaluat
 use crate::expr::{Evaluator, Graph, NodeId};
 use crate::model::{CoordinateKind, Dynamics, Model};
 use affine::AffineEvaluator;
+use fourier::{TrigForms, TrigPoly};
 use search::{maximize, Objective, SearchLimits};
 use std::f64::consts::PI;
 
@@ -431,6 +442,112 @@ pub fn domain_box(model: &Model, domain: Domain) -> Vec<Option<(f64, f64)>> {
 /// swamp their linear parts, and they cost several interval evaluations.
 const AFFINE_MAX_WIDTH: f64 = 1.0;
 
+/// Work limit (interval operations: grid evaluations plus the transform) for building the
+/// trigonometric forms of M and of g ([`fourier`]); larger models use the graph.
+const TRIG_MAX_WORK: usize = 200_000_000;
+
+/// Trigonometric forms placed in a [`Space`]: where each form coordinate is in the box.
+struct TrigBox {
+    forms: TrigForms,
+    /// Box dimension of each form coordinate, or its variable index when the outputs do
+    /// not depend on it (it is then held at its value).
+    place: Vec<Result<usize, usize>>,
+    scratch: Vec<Interval>,
+}
+
+impl TrigBox {
+    /// `None` when a box coordinate is not a coordinate of the forms.
+    fn new(forms: &TrigForms, vars: &[usize]) -> Option<TrigBox> {
+        if vars.iter().any(|v| !forms.coords().contains(v)) {
+            return None;
+        }
+        let place = forms
+            .coords()
+            .iter()
+            .map(|c| vars.iter().position(|v| v == c).ok_or(*c))
+            .collect();
+        Some(TrigBox {
+            forms: forms.clone(),
+            place,
+            scratch: Vec::new(),
+        })
+    }
+
+    fn eval_into(&mut self, b: &[Interval], var_box: &[Interval], out: &mut Vec<Interval>) {
+        self.scratch.clear();
+        for p in &self.place {
+            self.scratch.push(match *p {
+                Ok(k) => b[k],
+                Err(v) => var_box[v],
+            });
+        }
+        self.forms.eval_into(&self.scratch, out);
+    }
+}
+
+/// A quantity as `Σ coefficient·∂^α X_ij` over base outputs `X_ij` (`j = n` for a
+/// vector), α a list of coordinates.
+type Parts = Vec<(f64, usize, usize, Vec<usize>)>;
+
+/// Trigonometric forms of every searched quantity, derived from those of M and g: the
+/// derivatives and the Christoffel combinations are exact operations on coefficients.
+struct Derived<'a> {
+    base: &'a TrigForms,
+    n: usize,
+    q: Vec<usize>,
+    cache: std::collections::BTreeMap<(usize, usize, Vec<usize>), TrigPoly>,
+}
+
+impl Derived<'_> {
+    /// ∂^α of base output `i·n + j` (`j = n` for a vector), α a list of coordinates.
+    fn get(&mut self, i: usize, j: usize, alpha: &[usize]) -> TrigPoly {
+        let (i, j) = if j < self.n && j < i { (j, i) } else { (i, j) };
+        let mut alpha = alpha.to_vec();
+        alpha.sort_unstable();
+        let key = (i, j, alpha.clone());
+        if let Some(p) = self.cache.get(&key) {
+            return p.clone();
+        }
+        let p = match alpha.split_last() {
+            None => self
+                .base
+                .poly(if j < self.n { i * self.n + j } else { i })
+                .clone(),
+            Some((&l, rest)) => {
+                let inner = self.get(i, j, rest);
+                self.base.derivative(&inner, self.q[l])
+            }
+        };
+        self.cache.insert(key, p.clone());
+        p
+    }
+
+    /// Forms of outputs given as `key ↦ Σ coefficient·∂^α M_ij`; equal keys share a
+    /// polynomial.
+    fn forms<K: Ord + Clone>(&mut self, outputs: &[(K, Parts)]) -> TrigForms {
+        let mut index = std::collections::BTreeMap::new();
+        let mut polys = Vec::new();
+        let mut map = Vec::with_capacity(outputs.len());
+        for (key, parts) in outputs {
+            let at = match index.get(key) {
+                Some(&at) => at,
+                None => {
+                    let ps: Vec<(f64, TrigPoly)> = parts
+                        .iter()
+                        .map(|(k, i, j, a)| (*k, self.get(*i, *j, a)))
+                        .collect();
+                    let refs: Vec<(f64, &TrigPoly)> = ps.iter().map(|(k, p)| (*k, p)).collect();
+                    polys.push(TrigPoly::lincomb(&refs));
+                    index.insert(key.clone(), polys.len() - 1);
+                    polys.len() - 1
+                }
+            };
+            map.push(at);
+        }
+        self.base.with_outputs(polys, map)
+    }
+}
+
 /// An objective with its root boxes, or why the constant is unbounded.
 type Prepared<'a> = Result<(Box<dyn Objective + 'a>, Vec<Vec<Interval>>), String>;
 
@@ -456,12 +573,22 @@ struct Space<'a> {
     var_pt: Vec<f64>,
     ieval: IntervalEvaluator,
     affine: AffineEvaluator,
+    /// Exact trigonometric forms of the outputs, when the model's M (or g) is a
+    /// trigonometric polynomial in its coordinates ([`fourier`]).
+    trig: Option<TrigBox>,
+    /// Scratch for a second enclosure.
+    scratch: Vec<Interval>,
     peval: Evaluator,
 }
 
 impl<'a> Ctx<'a> {
     /// Prepares `outputs`; `Err` names the unlimited coordinate they depend on.
-    fn space(&self, outputs: &[NodeId], what: &str) -> Result<Space<'a>, String> {
+    fn space(
+        &self,
+        outputs: &[NodeId],
+        what: &str,
+        trig: Option<&TrigForms>,
+    ) -> Result<Space<'a>, String> {
         let reach = self.graph.reachable(outputs);
         let mut dims = Vec::new();
         let mut root = Vec::new();
@@ -505,6 +632,8 @@ impl<'a> Ctx<'a> {
             root,
             ieval: IntervalEvaluator::new(self.graph, outputs),
             affine: AffineEvaluator::new(self.graph, outputs, &vars),
+            trig: trig.and_then(|t| TrigBox::new(t, &vars)),
+            scratch: Vec::new(),
             vars,
             var_box,
             var_pt,
@@ -518,10 +647,22 @@ impl Space<'_> {
         for (k, &v) in self.vars.iter().enumerate() {
             self.var_box[v] = b[k];
         }
-        if b.iter().all(|x| x.hi - x.lo <= AFFINE_MAX_WIDTH) {
-            self.affine.eval_into(self.graph, &self.var_box, out);
-        } else {
-            self.ieval.eval_into(self.graph, &self.var_box, out);
+        let narrow = b.iter().all(|x| x.hi - x.lo <= AFFINE_MAX_WIDTH);
+        match (&mut self.trig, narrow) {
+            (Some(t), false) => t.eval_into(b, &self.var_box, out),
+            (Some(t), true) => {
+                t.eval_into(b, &self.var_box, out);
+                self.affine
+                    .eval_into(self.graph, &self.var_box, &mut self.scratch);
+                for (x, y) in out.iter_mut().zip(&self.scratch) {
+                    let (lo, hi) = (x.lo.max(y.lo), x.hi.min(y.hi));
+                    if lo <= hi {
+                        *x = Interval { lo, hi };
+                    }
+                }
+            }
+            (None, true) => self.affine.eval_into(self.graph, &self.var_box, out),
+            (None, false) => self.ieval.eval_into(self.graph, &self.var_box, out),
         }
     }
 
@@ -738,52 +879,56 @@ struct Job {
     outputs: Vec<NodeId>,
     what: &'static str,
     limits: SearchLimits,
+    /// Trigonometric forms of the outputs, when available.
+    trig: Option<TrigForms>,
 }
 
 impl Ctx<'_> {
     /// Runs one search: `(certified, sampled)` or why the constant is unbounded.
     fn run(&self, job: &Job, n: usize) -> JobResult {
-        let prepared: Prepared<'_> = self.space(&job.outputs, job.what).map(|space| {
-            let root = vec![space.root.clone()];
-            match job.kind {
-                Kind::EntryMax => {
-                    let o: Box<dyn Objective> = Box::new(EntryMax {
-                        space,
-                        buf: Vec::new(),
-                    });
-                    (o, root)
-                }
-                Kind::SymEig { min } => {
-                    let o: Box<dyn Objective> = Box::new(SymEig {
-                        space,
-                        n,
-                        min,
-                        buf: Vec::new(),
-                    });
-                    (o, root)
-                }
-                Kind::VecNorm => {
-                    let o: Box<dyn Objective> = Box::new(VecNorm {
-                        space,
-                        buf: Vec::new(),
-                    });
-                    (o, root)
-                }
-                Kind::Multilinear { m } => {
-                    let ml = Multilinear {
-                        space,
-                        n,
-                        m,
-                        rows: n,
-                        cols: n,
-                        buf: Vec::new(),
-                    };
-                    let roots = ml.roots();
-                    let o: Box<dyn Objective> = Box::new(ml);
-                    (o, roots)
-                }
-            }
-        });
+        let prepared: Prepared<'_> =
+            self.space(&job.outputs, job.what, job.trig.as_ref())
+                .map(|space| {
+                    let root = vec![space.root.clone()];
+                    match job.kind {
+                        Kind::EntryMax => {
+                            let o: Box<dyn Objective> = Box::new(EntryMax {
+                                space,
+                                buf: Vec::new(),
+                            });
+                            (o, root)
+                        }
+                        Kind::SymEig { min } => {
+                            let o: Box<dyn Objective> = Box::new(SymEig {
+                                space,
+                                n,
+                                min,
+                                buf: Vec::new(),
+                            });
+                            (o, root)
+                        }
+                        Kind::VecNorm => {
+                            let o: Box<dyn Objective> = Box::new(VecNorm {
+                                space,
+                                buf: Vec::new(),
+                            });
+                            (o, root)
+                        }
+                        Kind::Multilinear { m } => {
+                            let ml = Multilinear {
+                                space,
+                                n,
+                                m,
+                                rows: n,
+                                cols: n,
+                                buf: Vec::new(),
+                            };
+                            let roots = ml.roots();
+                            let o: Box<dyn Objective> = Box::new(ml);
+                            (o, roots)
+                        }
+                    }
+                });
         let (mut obj, roots) = match prepared {
             Ok(p) => p,
             Err(e) => {
@@ -825,21 +970,7 @@ pub fn compute_bounds_with_progress(
     progress: &mut dyn FnMut(&str, f64),
 ) -> Bounds {
     let n = model.dof();
-    let mut graph = model.graph.clone();
-    // ∂cᵢⱼₖ/∂qₗ at ((i·n + j)·n + k)·n + l and ∂gᵢ/∂qⱼ at i·n + j.
-    let mut dchris = Vec::with_capacity(n * n * n * n);
-    for &c in &dynamics.christoffel {
-        for l in 0..n {
-            dchris.push(graph.diff(c, model.q[l]));
-        }
-    }
-    let mut dgrav = Vec::with_capacity(n * n);
-    for i in 0..n {
-        for j in 0..n {
-            dgrav.push(graph.diff(dynamics.gravity[i], model.q[j]));
-        }
-    }
-    let graph = graph;
+    let (graph, dchris, dgrav) = derivative_graph(model, dynamics);
     let var_pt = graph.default_assignment();
     let ctx = Ctx {
         graph: &graph,
@@ -848,122 +979,8 @@ pub fn compute_bounds_with_progress(
         var_box: var_pt.iter().map(|&x| Interval::point(x)).collect(),
         var_pt,
     };
-    let textbook = SearchLimits {
-        max_boxes: options.max_boxes,
-        rel_tol: options.textbook_tol,
-        abs_tol: 1e-12,
-    };
-    let tight = SearchLimits {
-        max_boxes: options.max_boxes,
-        rel_tol: options.tight_tol,
-        abs_tol: 1e-12,
-    };
-    // Slices k of ∂M/∂qₖ: (i, j) ↦ ∂Mᵢⱼ/∂qₖ.
-    let mut dm_slices = Vec::with_capacity(n * n * n);
-    for k in 0..n {
-        for i in 0..n {
-            for j in 0..n {
-                dm_slices.push(dynamics.dm(i, j, k));
-            }
-        }
-    }
-    // Slices i of Γᵢ: (k, j) ↦ cᵢⱼₖ.
-    let mut c_slices = Vec::with_capacity(n * n * n);
-    for i in 0..n {
-        for k in 0..n {
-            for j in 0..n {
-                c_slices.push(dynamics.c(i, j, k));
-            }
-        }
-    }
-    // Slices (l, i) of ∂Γᵢ/∂qₗ: (k, j) ↦ ∂cᵢⱼₖ/∂qₗ.
-    let mut dc_slices = Vec::with_capacity(n * n * n * n);
-    for l in 0..n {
-        for i in 0..n {
-            for k in 0..n {
-                for j in 0..n {
-                    dc_slices.push(dchris[((i * n + j) * n + k) * n + l]);
-                }
-            }
-        }
-    }
-    const CHRISTOFFEL: &str = "c_ijk (Christoffel symbols)";
-    let job = |name, kind, outputs: &[NodeId], what, limits| Job {
-        name,
-        kind,
-        outputs: outputs.to_vec(),
-        what,
-        limits,
-    };
-    // In the order of the tables; `stats` keeps it.
-    let jobs = vec![
-        job("textbook.beta", Kind::EntryMax, &model.mass, "M", textbook),
-        job(
-            "textbook.kM",
-            Kind::EntryMax,
-            &dynamics.dmass,
-            "∂M/∂q",
-            textbook,
-        ),
-        job(
-            "textbook.kC1",
-            Kind::EntryMax,
-            &dynamics.christoffel,
-            CHRISTOFFEL,
-            textbook,
-        ),
-        job("textbook.kC2", Kind::EntryMax, &dchris, "∂c/∂q", textbook),
-        job("textbook.kg", Kind::EntryMax, &dgrav, "∂g/∂q", textbook),
-        job(
-            "tight.lambda_max",
-            Kind::SymEig { min: false },
-            &model.mass,
-            "M",
-            tight,
-        ),
-        job(
-            "tight.lambda_min",
-            Kind::SymEig { min: true },
-            &model.mass,
-            "M",
-            tight,
-        ),
-        job(
-            "tight.kg",
-            Kind::Multilinear { m: 0 },
-            &dgrav,
-            "∂g/∂q",
-            tight,
-        ),
-        job(
-            "tight.k_prime",
-            Kind::VecNorm,
-            &dynamics.gravity,
-            "g",
-            tight,
-        ),
-        job(
-            "tight.kM",
-            Kind::Multilinear { m: 1 },
-            &dm_slices,
-            "∂M/∂q",
-            tight,
-        ),
-        job(
-            "tight.kC1",
-            Kind::Multilinear { m: 1 },
-            &c_slices,
-            CHRISTOFFEL,
-            tight,
-        ),
-        job(
-            "tight.kC2",
-            Kind::Multilinear { m: 2 },
-            &dc_slices,
-            "∂c/∂q",
-            tight,
-        ),
-    ];
+    let mut jobs = jobs(model, dynamics, &dchris, &dgrav, options);
+    attach_trigonometric_forms(&ctx, dynamics, &mut jobs);
     // The Christoffel derivatives are the most work: start them first.
     let mut start_order: Vec<usize> = (0..jobs.len()).collect();
     start_order.sort_by_key(|&i| std::cmp::Reverse(jobs[i].outputs.len()));
@@ -1075,6 +1092,272 @@ pub fn compute_bounds_with_progress(
     }
 }
 
+/// The model's graph extended with ∂cᵢⱼₖ/∂qₗ (at ((i·n + j)·n + k)·n + l) and ∂gᵢ/∂qⱼ
+/// (at i·n + j).
+fn derivative_graph(model: &Model, dynamics: &Dynamics) -> (Graph, Vec<NodeId>, Vec<NodeId>) {
+    let n = model.dof();
+    let mut graph = model.graph.clone();
+    let mut dchris = Vec::with_capacity(n * n * n * n);
+    for &c in &dynamics.christoffel {
+        for l in 0..n {
+            dchris.push(graph.diff(c, model.q[l]));
+        }
+    }
+    let mut dgrav = Vec::with_capacity(n * n);
+    for i in 0..n {
+        for j in 0..n {
+            dgrav.push(graph.diff(dynamics.gravity[i], model.q[j]));
+        }
+    }
+    (graph, dchris, dgrav)
+}
+
+/// The twelve searches, in the order of the tables (`stats` keeps it).
+fn jobs(
+    model: &Model,
+    dynamics: &Dynamics,
+    dchris: &[NodeId],
+    dgrav: &[NodeId],
+    options: &BoundsOptions,
+) -> Vec<Job> {
+    let n = model.dof();
+    let textbook = SearchLimits {
+        max_boxes: options.max_boxes,
+        rel_tol: options.textbook_tol,
+        abs_tol: 1e-12,
+    };
+    let tight = SearchLimits {
+        max_boxes: options.max_boxes,
+        rel_tol: options.tight_tol,
+        abs_tol: 1e-12,
+    };
+    // Slices k of ∂M/∂qₖ: (i, j) ↦ ∂Mᵢⱼ/∂qₖ.
+    let mut dm_slices = Vec::with_capacity(n * n * n);
+    for k in 0..n {
+        for i in 0..n {
+            for j in 0..n {
+                dm_slices.push(dynamics.dm(i, j, k));
+            }
+        }
+    }
+    // Slices i of Γᵢ: (k, j) ↦ cᵢⱼₖ.
+    let mut c_slices = Vec::with_capacity(n * n * n);
+    for i in 0..n {
+        for k in 0..n {
+            for j in 0..n {
+                c_slices.push(dynamics.c(i, j, k));
+            }
+        }
+    }
+    // Slices (l, i) of ∂Γᵢ/∂qₗ: (k, j) ↦ ∂cᵢⱼₖ/∂qₗ.
+    let mut dc_slices = Vec::with_capacity(n * n * n * n);
+    for l in 0..n {
+        for i in 0..n {
+            for k in 0..n {
+                for j in 0..n {
+                    dc_slices.push(dchris[((i * n + j) * n + k) * n + l]);
+                }
+            }
+        }
+    }
+    const CHRISTOFFEL: &str = "c_ijk (Christoffel symbols)";
+    let job = |name, kind, outputs: &[NodeId], what, limits| Job {
+        name,
+        kind,
+        outputs: outputs.to_vec(),
+        what,
+        limits,
+        trig: None,
+    };
+    // In the order of the tables; `stats` keeps it.
+    vec![
+        job("textbook.beta", Kind::EntryMax, &model.mass, "M", textbook),
+        job(
+            "textbook.kM",
+            Kind::EntryMax,
+            &dynamics.dmass,
+            "∂M/∂q",
+            textbook,
+        ),
+        job(
+            "textbook.kC1",
+            Kind::EntryMax,
+            &dynamics.christoffel,
+            CHRISTOFFEL,
+            textbook,
+        ),
+        job("textbook.kC2", Kind::EntryMax, dchris, "∂c/∂q", textbook),
+        job("textbook.kg", Kind::EntryMax, dgrav, "∂g/∂q", textbook),
+        job(
+            "tight.lambda_max",
+            Kind::SymEig { min: false },
+            &model.mass,
+            "M",
+            tight,
+        ),
+        job(
+            "tight.lambda_min",
+            Kind::SymEig { min: true },
+            &model.mass,
+            "M",
+            tight,
+        ),
+        job(
+            "tight.kg",
+            Kind::Multilinear { m: 0 },
+            dgrav,
+            "∂g/∂q",
+            tight,
+        ),
+        job(
+            "tight.k_prime",
+            Kind::VecNorm,
+            &dynamics.gravity,
+            "g",
+            tight,
+        ),
+        job(
+            "tight.kM",
+            Kind::Multilinear { m: 1 },
+            &dm_slices,
+            "∂M/∂q",
+            tight,
+        ),
+        job(
+            "tight.kC1",
+            Kind::Multilinear { m: 1 },
+            &c_slices,
+            CHRISTOFFEL,
+            tight,
+        ),
+        job(
+            "tight.kC2",
+            Kind::Multilinear { m: 2 },
+            &dc_slices,
+            "∂c/∂q",
+            tight,
+        ),
+    ]
+}
+
+/// Gives every job the trigonometric forms of its outputs when M (for the inertial
+/// constants) or g (for kg, k') is a trigonometric polynomial in its coordinates. The
+/// jobs are in the order of the tables (see `compute_bounds_with_progress`).
+fn attach_trigonometric_forms(ctx: &Ctx<'_>, dynamics: &Dynamics, jobs: &mut [Job]) {
+    let model = ctx.model;
+    let n = model.dof();
+    let coords_of = |outputs: &[NodeId]| -> Vec<usize> {
+        let reach = ctx.graph.reachable(outputs);
+        model
+            .q
+            .iter()
+            .filter(|&&v| {
+                let node = ctx.graph.var_node(v);
+                reach.get(node.index()).copied().unwrap_or(false)
+            })
+            .map(|v| v.index())
+            .collect()
+    };
+    let q: Vec<usize> = model.q.iter().map(|v| v.index()).collect();
+    let build = |outputs: &[NodeId]| {
+        TrigForms::new(
+            ctx.graph,
+            outputs,
+            &coords_of(outputs),
+            &ctx.var_box,
+            TRIG_MAX_WORK,
+        )
+    };
+    if let Some(m) = build(&model.mass) {
+        let mut d = Derived {
+            base: &m,
+            n,
+            q: q.clone(),
+            cache: Default::default(),
+        };
+        let chris = |i: usize, j: usize, k: usize, extra: &[usize]| -> Parts {
+            let with = |c: usize| {
+                let mut a = vec![c];
+                a.extend_from_slice(extra);
+                a
+            };
+            vec![
+                (0.5, k, j, with(i)),
+                (0.5, k, i, with(j)),
+                (-0.5, i, j, with(k)),
+            ]
+        };
+        let mut dmass = Vec::new();
+        let mut christoffel = Vec::new();
+        let mut dchris = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                for k in 0..n {
+                    dmass.push(((i.min(j), i.max(j), k, n), vec![(1.0, i, j, vec![k])]));
+                    christoffel.push(((i.min(j), i.max(j), k, n), chris(i, j, k, &[])));
+                    for l in 0..n {
+                        dchris.push(((i.min(j), i.max(j), k, l), chris(i, j, k, &[l])));
+                    }
+                }
+            }
+        }
+        let mut dm_slices = Vec::new();
+        let mut c_slices = Vec::new();
+        for a in 0..n {
+            for b in 0..n {
+                for c in 0..n {
+                    // dm_slices: (k, i, j) ↦ ∂Mᵢⱼ/∂qₖ; c_slices: (i, k, j) ↦ cᵢⱼₖ.
+                    dm_slices.push(dmass[(b * n + c) * n + a].clone());
+                    c_slices.push(christoffel[(a * n + c) * n + b].clone());
+                }
+            }
+        }
+        let mut dc_slices = Vec::new();
+        for l in 0..n {
+            for i in 0..n {
+                for k in 0..n {
+                    for j in 0..n {
+                        dc_slices.push(dchris[((i * n + j) * n + k) * n + l].clone());
+                    }
+                }
+            }
+        }
+        for job in jobs.iter_mut() {
+            job.trig = match job.name {
+                "textbook.beta" | "tight.lambda_max" | "tight.lambda_min" => Some(m.clone()),
+                "textbook.kM" => Some(d.forms(&dmass)),
+                "textbook.kC1" => Some(d.forms(&christoffel)),
+                "textbook.kC2" => Some(d.forms(&dchris)),
+                "tight.kM" => Some(d.forms(&dm_slices)),
+                "tight.kC1" => Some(d.forms(&c_slices)),
+                "tight.kC2" => Some(d.forms(&dc_slices)),
+                _ => job.trig.take(),
+            };
+        }
+    }
+    if let Some(g) = build(&dynamics.gravity) {
+        let mut d = Derived {
+            base: &g,
+            n,
+            q,
+            cache: Default::default(),
+        };
+        let mut dgrav = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                dgrav.push(((i, j), vec![(1.0, i, n, vec![j])]));
+            }
+        }
+        for job in jobs.iter_mut() {
+            if job.name == "textbook.kg" || job.name == "tight.kg" {
+                job.trig = Some(d.forms(&dgrav));
+            } else if job.name == "tight.k_prime" {
+                job.trig = Some(g.clone());
+            }
+        }
+    }
+}
+
 /// Property 4.4 from the tight constants.
 fn residual_bounds(t: &TightBounds, qd: f64, qdd: f64) -> ResidualBounds {
     let inputs = [&t.k_g, &t.k_m, &t.k_c1, &t.k_c2, &t.k_prime, &t.k_m_prime];
@@ -1107,5 +1390,82 @@ fn residual_bounds(t: &TightBounds, qd: f64, qdd: f64) -> ResidualBounds {
         s2: v(rc.s2, rs.s2),
         kh1: v(rc.kh1, rs.kh1),
         kh2: v(rc.kh2, rs.kh2),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The trigonometric forms attached to every search contain, at random points, the
+    /// values of the graph outputs the search is about: the derived Christoffel symbols
+    /// and derivatives agree with the model's own, entry by entry and in each layout.
+    #[test]
+    fn derived_trigonometric_forms_match_the_graph() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/descriptions");
+        for file in [
+            "pelican.toml",
+            "gripper_arm.urdf",
+            "boom_crane.toml",
+            "puma560.dh.toml",
+        ] {
+            let mut model = crate::load(&dir.join(file), file).expect("load");
+            let dynamics = model.dynamics();
+            let (graph, dchris, dgrav) = derivative_graph(&model, &dynamics);
+            let var_pt = graph.default_assignment();
+            let ctx = Ctx {
+                graph: &graph,
+                model: &model,
+                domain: domain_box(&model, Domain::Full),
+                var_box: var_pt.iter().map(|&x| Interval::point(x)).collect(),
+                var_pt: var_pt.clone(),
+            };
+            let mut jobs = jobs(
+                &model,
+                &dynamics,
+                &dchris,
+                &dgrav,
+                &BoundsOptions::default(),
+            );
+            attach_trigonometric_forms(&ctx, &dynamics, &mut jobs);
+            let mut state = 0x5eed_u64;
+            let mut uniform = || {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0
+            };
+            let revolute = model
+                .coordinates
+                .iter()
+                .all(|c| c.kind == CoordinateKind::Revolute);
+            for job in &jobs {
+                let Some(mut forms) = job.trig.clone() else {
+                    // A prismatic joint makes M polynomial, not trigonometric, in it.
+                    assert!(!revolute, "{file}: {} has no trigonometric forms", job.name);
+                    continue;
+                };
+                let mut pe = Evaluator::new(&graph, &job.outputs);
+                let mut out = Vec::new();
+                for _ in 0..10 {
+                    let mut p = var_pt.clone();
+                    let mut b = Vec::new();
+                    for &c in forms.coords() {
+                        p[c] = uniform();
+                        b.push(Interval::point(p[c]));
+                    }
+                    forms.eval_into(&b, &mut out);
+                    let exact = pe.eval(&graph, &p);
+                    for (k, (e, x)) in out.iter().zip(&exact).enumerate() {
+                        let tol = 1e-9 * (1.0 + x.abs());
+                        assert!(
+                            e.lo - tol <= *x && *x <= e.hi + tol && e.hi - e.lo < 1e-6,
+                            "{file} {} output {k}: {x} vs {e:?}",
+                            job.name
+                        );
+                    }
+                }
+            }
+        }
     }
 }
