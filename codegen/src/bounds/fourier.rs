@@ -272,6 +272,22 @@ impl TrigForms {
         TrigForms::from_parts(self.coords.clone(), self.sizes.clone(), polys, map)
     }
 
+    /// The forms of outputs `keep` (indices of this set's outputs), in that order.
+    pub fn select(&self, keep: &[usize]) -> TrigForms {
+        let mut polys = Vec::new();
+        let mut index = std::collections::BTreeMap::new();
+        let map = keep
+            .iter()
+            .map(|&i| {
+                *index.entry(self.map[i]).or_insert_with(|| {
+                    polys.push(self.polys[self.map[i]].clone());
+                    polys.len() - 1
+                })
+            })
+            .collect();
+        self.with_outputs(polys, map)
+    }
+
     /// Graph variable index of each coordinate.
     pub fn coords(&self) -> &[usize] {
         &self.coords

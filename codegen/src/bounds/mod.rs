@@ -886,6 +886,17 @@ struct Job {
 impl Ctx<'_> {
     /// Runs one search: `(certified, sampled)` or why the constant is unbounded.
     fn run(&self, job: &Job, n: usize) -> JobResult {
+        let pruned;
+        let job = match job.kind {
+            Kind::EntryMax => match self.prune_entries(job) {
+                Some(p) => {
+                    pruned = p;
+                    &pruned
+                }
+                None => job,
+            },
+            _ => job,
+        };
         let prepared: Prepared<'_> =
             self.space(&job.outputs, job.what, job.trig.as_ref())
                 .map(|space| {
@@ -956,6 +967,55 @@ impl Ctx<'_> {
         (Ok((out.upper, out.sampled)), stats)
     }
 }
+
+impl Ctx<'_> {
+    /// For a max over entries: the job without the entries that cannot attain it, those
+    /// whose enclosure over the whole domain stays below the largest magnitude found at
+    /// sample points. `None` when nothing can be dropped.
+    fn prune_entries(&self, job: &Job) -> Option<Job> {
+        let mut space = self.space(&job.outputs, job.what, job.trig.as_ref()).ok()?;
+        let root = space.root.clone();
+        let mut enclosures = Vec::new();
+        space.eval_box(&root, &mut enclosures);
+        // Deterministic sample points: the midpoint, then a Weyl sequence over the box.
+        let mut best = 0.0f64;
+        let steps: Vec<f64> = (0..root.len())
+            .map(|k| ((k + 2) as f64).sqrt().fract())
+            .collect();
+        for i in 0..PRUNE_SAMPLES {
+            let p: Vec<f64> = root
+                .iter()
+                .zip(&steps)
+                .map(|(x, &a)| x.lo + (x.hi - x.lo) * (0.5 + a * i as f64).fract())
+                .collect();
+            for v in space.eval_point(&p) {
+                if v.is_finite() {
+                    best = best.max(v.abs());
+                }
+            }
+        }
+        let keep: Vec<usize> = (0..job.outputs.len())
+            .filter(|&i| {
+                let m = enclosures[i].mag();
+                m.is_nan() || m >= best
+            })
+            .collect();
+        if keep.len() == job.outputs.len() || keep.is_empty() {
+            return None;
+        }
+        Some(Job {
+            name: job.name,
+            kind: job.kind,
+            outputs: keep.iter().map(|&i| job.outputs[i]).collect(),
+            what: job.what,
+            limits: job.limits,
+            trig: job.trig.as_ref().map(|t| t.select(&keep)),
+        })
+    }
+}
+
+/// Sample points used to prune the entries of a max over entries.
+const PRUNE_SAMPLES: usize = 64;
 
 /// Like [`compute_bounds`], calling `progress(phase, fraction)` each time a constant is
 /// done (`phase` names it, e.g. `"tight.kC1"`; `fraction` in (0, 1] is the share of
