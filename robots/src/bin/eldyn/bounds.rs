@@ -85,8 +85,8 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     let (path, display) = description(target)?;
     let mut model = eldyn_codegen::load(&path, &display)?;
     let dynamics = model.dynamics();
-    // Larger trees get a smaller default budget so that a 7-DOF arm finishes in seconds;
-    // their bounds stay certified but loose (the gap column shows by how much).
+    // Larger trees get a smaller default budget so that a 7-DOF arm finishes well inside a
+    // minute; the table says which searches stopped at it.
     if args.option("max-boxes").is_none() && model.dof() > LARGE_DOF {
         options.max_boxes = LARGE_MODEL_BOXES;
     }
@@ -124,7 +124,9 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     }
     let row = |name: &str, v: &Value| match v {
         Value::Certified { certified, sampled } => {
-            let gap = if *certified != 0.0 {
+            // A constant that is exactly zero is certified as a tiny positive number
+            // (outward rounding): no gap worth a percentage.
+            let gap = if (certified - sampled).abs() > 1e-100 {
                 100.0 * (certified - sampled).abs() / certified.abs()
             } else {
                 0.0
