@@ -217,3 +217,31 @@ fn progress_reports_every_phase() {
         ]
     );
 }
+
+#[test]
+fn one_method_computes_only_its_constants() {
+    use eldyn_codegen::bounds::Method;
+    let both = pelican_bounds(&BoundsOptions::default());
+    let textbook = pelican_bounds(&BoundsOptions {
+        method: Method::Textbook,
+        ..BoundsOptions::default()
+    });
+    assert_eq!(textbook.textbook, both.textbook);
+    assert!(matches!(&textbook.tight.k_g, Value::Unbounded(r) if r.starts_with("not computed")));
+    assert!(textbook
+        .stats
+        .iter()
+        .all(|s| s.name.starts_with("textbook.")));
+    assert_eq!(textbook.stats.len(), 5);
+    let tight = pelican_bounds(&BoundsOptions {
+        method: Method::Tight,
+        qd_max: Some(2.33),
+        qdd_max: Some(9.52),
+        ..BoundsOptions::default()
+    });
+    assert_eq!(tight.tight, both.tight);
+    assert!(matches!(&tight.textbook.beta, Value::Unbounded(r) if r.starts_with("not computed")));
+    assert_eq!(tight.stats.len(), 7);
+    // The residual constants need only the tight ones.
+    assert!(tight.residual.as_ref().unwrap().s1.certified().is_some());
+}

@@ -116,6 +116,31 @@ pub struct BoundsOptions {
     pub textbook_tol: f64,
     /// Relative gap at which a tight search stops.
     pub tight_tol: f64,
+    /// Which constants to compute; the others are reported as not computed.
+    pub method: Method,
+}
+
+/// Which of the two sets of constants [`compute_bounds`] computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Both sets.
+    #[default]
+    Both,
+    /// Only the formulas of Table 4.1.
+    Textbook,
+    /// Only the tight constants (and the residual constants, which need them).
+    Tight,
+}
+
+impl Method {
+    /// Whether the search named `name` (`"textbook.…"` or `"tight.…"`) is computed.
+    fn wants(self, name: &str) -> bool {
+        match self {
+            Method::Both => true,
+            Method::Textbook => name.starts_with("textbook."),
+            Method::Tight => name.starts_with("tight."),
+        }
+    }
 }
 
 impl Default for BoundsOptions {
@@ -127,6 +152,7 @@ impl Default for BoundsOptions {
             max_boxes: 20_000,
             textbook_tol: 1e-7,
             tight_tol: 1e-3,
+            method: Method::Both,
         }
     }
 }
@@ -268,7 +294,7 @@ pub struct Bounds {
     pub tight: TightBounds,
     /// Property 4.4, when [`BoundsOptions::qd_max`] or [`BoundsOptions::qdd_max`] is given.
     pub residual: Option<ResidualBounds>,
-    /// Work per constant, in computation order.
+    /// Work per computed constant, in the order of the tables.
     pub stats: Vec<SearchStats>,
 }
 
@@ -881,6 +907,8 @@ struct Job {
     limits: SearchLimits,
     /// Trigonometric forms of the outputs, when available.
     trig: Option<TrigForms>,
+    /// Not computed ([`BoundsOptions::method`]).
+    skip: bool,
 }
 
 impl Ctx<'_> {
@@ -1010,6 +1038,7 @@ impl Ctx<'_> {
             what: job.what,
             limits: job.limits,
             trig: job.trig.as_ref().map(|t| t.select(&keep)),
+            skip: false,
         })
     }
 }
@@ -1042,11 +1071,13 @@ pub fn compute_bounds_with_progress(
     let mut jobs = jobs(model, dynamics, &dchris, &dgrav, options);
     attach_trigonometric_forms(&ctx, dynamics, &mut jobs);
     // The Christoffel derivatives are the most work: start them first.
-    let mut start_order: Vec<usize> = (0..jobs.len()).collect();
+    let mut start_order: Vec<usize> = (0..jobs.len()).filter(|&i| !jobs[i].skip).collect();
     start_order.sort_by_key(|&i| std::cmp::Reverse(jobs[i].outputs.len()));
+    let total = start_order.len() as f64;
     let threads = std::thread::available_parallelism()
         .map_or(1, |t| t.get())
-        .min(jobs.len());
+        .min(start_order.len())
+        .max(1);
     let next = std::sync::atomic::AtomicUsize::new(0);
     let mut results: Vec<Option<JobResult>> = (0..jobs.len()).map(|_| None).collect();
     std::thread::scope(|scope| {
@@ -1068,16 +1099,27 @@ pub fn compute_bounds_with_progress(
         let mut done = 0.0;
         for (i, r) in rx {
             done += 1.0;
-            progress(jobs[i].name, done / jobs.len() as f64);
+            progress(jobs[i].name, done / total);
             results[i] = Some(r);
         }
     });
     let mut stats = Vec::with_capacity(jobs.len());
     let mut values = Vec::with_capacity(jobs.len());
-    for r in results {
-        let (v, s) = r.expect("every job ran");
-        values.push(v);
-        stats.push(s);
+    for (job, r) in jobs.iter().zip(results) {
+        match r {
+            Some((v, s)) => {
+                values.push(v);
+                stats.push(s);
+            }
+            None => values.push(Err(format!(
+                "not computed (only the {} constants were asked for)",
+                if job.name.starts_with("tight.") {
+                    "textbook"
+                } else {
+                    "tight"
+                }
+            ))),
+        }
     }
     let nf = n as f64;
     let scaled = |r: &Result<(f64, f64), String>, k: f64| match r {
@@ -1228,6 +1270,7 @@ fn jobs(
         what,
         limits,
         trig: None,
+        skip: !options.method.wants(name),
     };
     // In the order of the tables; `stats` keeps it.
     vec![
@@ -1382,7 +1425,7 @@ fn attach_trigonometric_forms(ctx: &Ctx<'_>, dynamics: &Dynamics, jobs: &mut [Jo
                 }
             }
         }
-        for job in jobs.iter_mut() {
+        for job in jobs.iter_mut().filter(|j| !j.skip) {
             job.trig = match job.name {
                 "textbook.beta" | "tight.lambda_max" | "tight.lambda_min" => Some(m.clone()),
                 "textbook.kM" => Some(d.forms(&dmass)),
@@ -1408,7 +1451,7 @@ fn attach_trigonometric_forms(ctx: &Ctx<'_>, dynamics: &Dynamics, jobs: &mut [Jo
                 dgrav.push(((i, j), vec![(1.0, i, n, vec![j])]));
             }
         }
-        for job in jobs.iter_mut() {
+        for job in jobs.iter_mut().filter(|j| !j.skip) {
             if job.name == "textbook.kg" || job.name == "tight.kg" {
                 job.trig = Some(d.forms(&dgrav));
             } else if job.name == "tight.k_prime" {

@@ -2,7 +2,7 @@
 
 use crate::args::Args;
 use crate::CliError;
-use eldyn_codegen::bounds::{compute_bounds_with_progress, BoundsOptions, Domain, Value};
+use eldyn_codegen::bounds::{compute_bounds_with_progress, BoundsOptions, Domain, Method, Value};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -73,6 +73,12 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
         },
         qd_max: number(args, "qd-max")?,
         qdd_max: number(args, "qdd-max")?,
+        // Only the constants that will be shown are computed.
+        method: match method {
+            "textbook" => Method::Textbook,
+            "tight" => Method::Tight,
+            _ => Method::Both,
+        },
         ..BoundsOptions::default()
     };
     if let Some(b) = args.option("max-boxes") {
