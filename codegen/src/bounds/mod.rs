@@ -1024,8 +1024,9 @@ impl Ctx<'_> {
         }
         let keep: Vec<usize> = (0..job.outputs.len())
             .filter(|&i| {
+                // The samples are rounded: drop only entries clearly below them.
                 let m = enclosures[i].mag();
-                m.is_nan() || m >= best
+                m.is_nan() || m >= best * (1.0 - 1e-9)
             })
             .collect();
         if keep.len() == job.outputs.len() || keep.is_empty() {
