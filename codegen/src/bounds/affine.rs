@@ -58,18 +58,18 @@ pub struct AffineEvaluator {
 
 /// An affine form `centre + Σ coef[k]·εₖ + err·δ`.
 #[derive(Clone, Debug, Default)]
-pub struct Form {
+struct Form {
     /// The centre.
-    pub centre: f64,
+    centre: f64,
     /// One coefficient per noise symbol.
-    pub coef: Vec<f64>,
+    coef: Vec<f64>,
     /// The non-negative error.
-    pub err: f64,
+    err: f64,
 }
 
 impl Form {
     /// The constant `x` over `d` noise symbols.
-    pub fn constant(x: f64, d: usize) -> Form {
+    fn constant(x: f64, d: usize) -> Form {
         Form {
             centre: x,
             coef: vec![0.0; d],
@@ -85,7 +85,7 @@ impl Form {
 
     /// Sets the form to `mid + rad·εₖ` of an interval: the coordinate with noise
     /// symbol `k`.
-    pub fn set_noise(&mut self, x: Interval, k: usize) {
+    fn set_noise(&mut self, x: Interval, k: usize) {
         self.set_interval(x);
         if self.err.is_finite() {
             self.coef[k] = self.err;
@@ -106,13 +106,6 @@ impl Form {
         self.err = next_up(x.hi - m).max(next_up(m - x.lo)).max(0.0);
     }
 
-    /// The form `mid + rad·δ` of an interval.
-    pub fn of_interval(x: Interval, d: usize) -> Form {
-        let mut f = Form::constant(0.0, d);
-        f.set_interval(x);
-        f
-    }
-
     /// Σ|coefficients| + error, rounded up.
     fn radius(&self) -> f64 {
         let s: f64 = self.coef.iter().map(|c| c.abs()).sum::<f64>() + self.err;
@@ -124,7 +117,7 @@ impl Form {
     }
 
     /// An enclosure of the form's values.
-    pub fn range(&self) -> Interval {
+    fn range(&self) -> Interval {
         if !self.is_finite() {
             return Interval::ENTIRE;
         }
@@ -134,7 +127,7 @@ impl Form {
 
     /// Adds `k·x` to the form; returns the magnitude of the products and partial sums
     /// it rounded, for [`Form::close_sum`].
-    pub fn add_scaled(&mut self, k: f64, x: &Form) -> f64 {
+    fn add_scaled(&mut self, k: f64, x: &Form) -> f64 {
         self.centre += k * x.centre;
         let mut abs = (k * x.centre).abs() + self.centre.abs();
         for (c, &xc) in self.coef.iter_mut().zip(&x.coef) {
@@ -148,12 +141,12 @@ impl Form {
 
     /// Widens the error by the rounding of sums whose terms added up to `abs` in
     /// magnitude over `m` additions.
-    pub fn close_sum(&mut self, abs: f64, m: usize) {
+    fn close_sum(&mut self, abs: f64, m: usize) {
         self.err = grow(self.err + 2.0 * (m as f64 + 2.0) * EPS * (abs + self.centre.abs()));
     }
 
     /// `out = self·o`.
-    pub fn mul_into(&self, o: &Form, out: &mut Form) {
+    fn mul_into(&self, o: &Form, out: &mut Form) {
         let rx: f64 = self.coef.iter().map(|c| c.abs()).sum::<f64>() + self.err;
         let ry: f64 = o.coef.iter().map(|c| c.abs()).sum::<f64>() + o.err;
         let (x0, y0) = (self.centre, o.centre);

@@ -298,11 +298,6 @@ impl TrigForms {
         &self.polys[self.map[i]]
     }
 
-    /// The number of terms kept over the distinct polynomials.
-    pub fn term_count(&self) -> usize {
-        self.polys.iter().map(|p| p.len()).sum()
-    }
-
     /// ∂p/∂q for the coordinate with graph variable index `var` (zero when `var` is not
     /// one of the coordinates). Folded terms keep a bound: |d/dq φ| ≤ the degree.
     pub fn derivative(&self, p: &TrigPoly, var: usize) -> TrigPoly {
