@@ -4,15 +4,18 @@ use nalgebra::SVector;
 
 use crate::cholesky::Cholesky;
 use crate::error::{all_finite, check_input, DynamicsError};
+use crate::lu::Lu;
 use crate::model::Model;
 
 /// Joint accelerations of `model` at state (`q`, `qd`) under torque `tau`.
 ///
 /// The bias C(q, q̇) q̇ + g(q) + f(q̇) is one fused call `model.tau(q, qd, qd, 0)` plus
-/// `model.friction(qd)`, and M(q) is factorised with [`Cholesky`].
+/// `model.friction(qd)`, and M(q) is factorised with [`Cholesky`], or with [`Lu`] for
+/// models whose M is not symmetric ([`Model::SYMMETRIC_MASS`]).
 ///
 /// Errors: [`DynamicsError::NonFiniteInput`] naming `"q"`, `"qd"` or `"tau"`;
 /// [`DynamicsError::NotPositiveDefinite`] when M(q) is not positive definite;
+/// [`DynamicsError::Singular`] when a non-symmetric M(q) is singular;
 /// [`DynamicsError::NonFiniteOutput`] naming `"bias"` or `"qdd"` when the model overflows.
 pub fn forward_dynamics<M: Model<N>, const N: usize>(
     model: &M,
@@ -28,8 +31,12 @@ pub fn forward_dynamics<M: Model<N>, const N: usize>(
     if !all_finite(&bias) {
         return Err(DynamicsError::NonFiniteOutput { what: "bias" });
     }
-    let chol = Cholesky::new(&model.mass_matrix(q))?;
-    let qdd = chol.solve(&(tau - bias));
+    let m = model.mass_matrix(q);
+    let qdd = if M::SYMMETRIC_MASS {
+        Cholesky::new(&m)?.solve(&(tau - bias))
+    } else {
+        Lu::new(&m)?.solve(&(tau - bias))
+    };
     if all_finite(&qdd) {
         Ok(qdd)
     } else {

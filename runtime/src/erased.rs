@@ -20,6 +20,8 @@ pub trait DynModel: Sync {
     fn dof(&self) -> usize;
     /// Description of coordinate `i`, or `None` when `i ≥ n`.
     fn coordinate(&self, i: usize) -> Option<Coordinate>;
+    /// Whether M(q) is symmetric ([`Model::SYMMETRIC_MASS`]).
+    fn symmetric_mass(&self) -> bool;
     /// Writes M(q) (row-major, `n²` entries) into `out`.
     fn mass_matrix(&self, q: &[f64], out: &mut [f64]) -> Result<(), DynamicsError>;
     /// Writes C(q, q̇) (row-major) into `out`.
@@ -114,6 +116,10 @@ impl<M: Model<N> + Sync, const N: usize> DynModel for Erased<M, N> {
 
     fn coordinate(&self, i: usize) -> Option<Coordinate> {
         M::COORDINATES.get(i).copied()
+    }
+
+    fn symmetric_mass(&self) -> bool {
+        M::SYMMETRIC_MASS
     }
 
     fn mass_matrix(&self, q: &[f64], out: &mut [f64]) -> Result<(), DynamicsError> {

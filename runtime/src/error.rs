@@ -27,6 +27,14 @@ pub enum DynamicsError {
         /// The pivot value `a_ii − Σ_k l_ik²` (≤ 0 or not finite).
         pivot: f64,
     },
+    /// An LU pivot was zero (relative to the matrix's scale) or not finite: the matrix is
+    /// singular. Reported for mass matrices that are not symmetric.
+    Singular {
+        /// Column of the failing pivot.
+        index: usize,
+        /// The largest remaining entry of that column.
+        pivot: f64,
+    },
     /// A slice passed to the type-erased handle had the wrong length.
     DimensionMismatch {
         /// The offending argument.
@@ -56,6 +64,10 @@ impl fmt::Display for DynamicsError {
             DynamicsError::NonFiniteOutput { what } => {
                 write!(f, "computed `{what}` is NaN or infinite")
             }
+            DynamicsError::Singular { index, pivot } => write!(
+                f,
+                "the mass matrix is singular (LU pivot {index} is {pivot:e})"
+            ),
             DynamicsError::NotPositiveDefinite { index, pivot } => write!(
                 f,
                 "matrix is not positive definite: pivot {index} is {pivot}"

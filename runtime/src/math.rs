@@ -37,3 +37,18 @@ pub fn tanh(x: f64) -> f64 {
 pub fn abs(x: f64) -> f64 {
     libm::fabs(x)
 }
+
+/// Sign with sign(0) = 0: −1 for negative, +1 for positive input, NaN for NaN. Coulomb
+/// friction c·sign(q̇) is then zero at rest.
+#[inline]
+pub fn signum0(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else if x == 0.0 {
+        0.0
+    } else {
+        x
+    }
+}

@@ -41,8 +41,13 @@ pub trait Model<const N: usize> {
     /// Certified bound constants of Properties 4.1–4.3, when they were derived at build
     /// time.
     const BOUNDS: Option<crate::Bounds> = None;
+    /// Whether M(q) is symmetric (true for every Lagrangian model). Explicit-form models
+    /// such as the actuator-scaled M̄ = K⁻¹M of a motor-driven arm may not be; forward
+    /// dynamics then solves with LU instead of Cholesky.
+    const SYMMETRIC_MASS: bool = true;
 
-    /// Inertia matrix M(q), symmetric positive definite.
+    /// Inertia matrix M(q), symmetric positive definite (positive definite symmetric part
+    /// when [`Model::SYMMETRIC_MASS`] is false).
     fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N>;
 
     /// The `N` matrices C_k(q) of Property 4.2.4, with `(C_k)_ij = c_jik`, so that
@@ -112,6 +117,7 @@ impl<M: Model<N> + ?Sized, const N: usize> Model<N> for &M {
     const NAME: &'static str = M::NAME;
     const COORDINATES: [Coordinate; N] = M::COORDINATES;
     const BOUNDS: Option<crate::Bounds> = M::BOUNDS;
+    const SYMMETRIC_MASS: bool = M::SYMMETRIC_MASS;
 
     fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
         (**self).mass_matrix(q)
