@@ -214,7 +214,9 @@ fn generate_cached(
     let mut model = crate::load_str(&source, path, display)?;
     let type_name = crate::emit::names::camel(&model.name);
     let dynamics = model.dynamics();
-    let bounds = (model.dof() <= BUILD_TIME_BOUNDS_MAX_DOF).then(|| {
+    // Properties 4.1–4.3 are stated for a symmetric M; explicit-form models with a
+    // non-symmetric M̄ get no build-time constants.
+    let bounds = (model.dof() <= BUILD_TIME_BOUNDS_MAX_DOF && model.symmetric_mass).then(|| {
         crate::bounds::compute_bounds(&model, &dynamics, &crate::bounds::BoundsOptions::default())
     });
     let text = crate::emit::emit_prepared(&model, &dynamics, bounds.as_ref())?;

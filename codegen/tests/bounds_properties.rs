@@ -29,7 +29,28 @@ impl Rng {
     }
 }
 
+/// Every bundled description whose M is symmetric: Properties 4.1–4.3 are stated for the
+/// Lagrangian form, not for explicit-form models such as the actuator-scaled M̄ = K⁻¹M.
 fn descriptions() -> Vec<PathBuf> {
+    lagrangian_form(all_descriptions())
+}
+
+fn lagrangian_form(files: Vec<PathBuf>) -> Vec<PathBuf> {
+    files
+        .into_iter()
+        .filter(|p| {
+            let display = format!(
+                "robots/descriptions/{}",
+                p.file_name().unwrap().to_str().unwrap()
+            );
+            eldyn_codegen::load(p, &display)
+                .expect("load")
+                .symmetric_mass
+        })
+        .collect()
+}
+
+fn all_descriptions() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/descriptions");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .expect("descriptions directory")

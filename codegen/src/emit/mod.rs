@@ -2,6 +2,7 @@
 //! metadata and an implementation of `eldyn_runtime::Model` in straight-line code.
 
 pub mod names;
+mod regressor;
 
 use crate::diag::Diagnostic;
 use crate::expr::{Graph, NodeId, Op, Operand, Schedule, VarId, VarKind};
@@ -39,11 +40,13 @@ impl VarNames {
     ) -> VarNames {
         // Locals are named after the coordinates where possible (`q2`, `q2_dot`); temporaries
         // are `t<k>`, the fused inputs `v<k>`/`a<k>`, so those spellings are avoided.
-        let mut namer = Namer::new(&["q", "qd", "v", "a", "self", "Self"]);
+        let mut namer = Namer::new(&["q", "qd", "qdd", "u", "v", "w", "a", "self", "Self"]);
         let clash = |s: &str| {
-            s.len() > 1
-                && matches!(s.as_bytes()[0], b't' | b'v' | b'a')
-                && s[1..].bytes().all(|b| b.is_ascii_digit())
+            ["t", "v", "a", "qdd", "sgn"].iter().any(|p| {
+                s.len() > p.len()
+                    && s.starts_with(p)
+                    && s[p.len()..].bytes().all(|b| b.is_ascii_digit())
+            })
         };
         let mut coord_locals = Vec::new();
         let mut vel_locals = Vec::new();
@@ -349,6 +352,7 @@ fn emit_with(
     let type_name = format_ident!("{}", names::camel(&model.name));
     let mut namer = Namer::new(&[
         "N",
+        "P",
         "NAMES",
         "HANDLE",
         "FRICTION_VISCOUS",
@@ -400,7 +404,7 @@ fn emit_with(
     }
 
     let mut fns = TokenStream::new();
-    let mut math = (false, false, false);
+    let mut math = (false, false, false, false);
     let mut track = |b: &Body| {
         math.0 |= b.uses_sin;
         math.1 |= b.uses_cos;
@@ -425,7 +429,7 @@ fn emit_with(
     }
     // C_k(q), for models whose Christoffel symbols come from differentiating M; tree models
     // use the trait's provided method, N evaluations of the Coriolis matrix.
-    if model.spatial.is_none() {
+    if model.tree.is_none() || model.explicit_coriolis.is_some() {
         let mut outs = Vec::with_capacity(n * n * n);
         for k in 0..n {
             for i in 0..n {
@@ -573,6 +577,22 @@ fn emit_with(
         });
     }
 
+    // The linear parameterization, when some parameter is unknown.
+    let linear = d
+        .linear
+        .as_ref()
+        .map_err(|e| format!("linear parameterization: {e}"))?;
+    let (regressor_items, regressor_impl) = if linear.is_empty() {
+        (TokenStream::new(), TokenStream::new())
+    } else {
+        let r = regressor::emit(model, linear, &names, &type_name)?;
+        for b in &r.bodies {
+            track(b);
+        }
+        math.3 |= r.uses_sign;
+        (r.items, r.imp)
+    };
+
     let mut math_fns = Vec::new();
     if math.0 {
         math_fns.push(quote!(sin));
@@ -583,6 +603,9 @@ fn emit_with(
     if math.2 {
         math_fns.push(quote!(sqrt));
     }
+    if math.3 {
+        math_fns.push(quote!(signum0));
+    }
     let math_use = if math_fns.is_empty() {
         TokenStream::new()
     } else {
@@ -591,6 +614,14 @@ fn emit_with(
     let bounds_item = match bounds {
         Some(b) => bounds_tokens(b)?,
         None => TokenStream::new(),
+    };
+    let symmetric_item = if model.symmetric_mass {
+        TokenStream::new()
+    } else {
+        quote!(
+            /// M(q) of this explicit-form model is not symmetric: forward dynamics solves with LU.
+            const SYMMETRIC_MASS: bool = false;
+        )
     };
     let n_lit = Literal::usize_unsuffixed(n);
     let model_name = &model.name;
@@ -628,8 +659,12 @@ fn emit_with(
             const NAME: &'static str = #model_name;
             const COORDINATES: [Coordinate; N] = [#(#coord_items),*];
             #bounds_item
+            #symmetric_item
             #fns
         }
+
+        #regressor_items
+        #regressor_impl
     };
     let file: syn::File = syn::parse2(tokens.clone())
         .map_err(|e| format!("internal error: generated code does not parse: {e}\n{tokens}"))?;

@@ -39,12 +39,26 @@ struct FileSpec {
     name: Option<Spanned<String>>,
     description: Option<String>,
     potential: Option<Spanned<String>>,
+    form: Option<Spanned<String>>,
+    unknown: Option<Spanned<Vec<Spanned<String>>>>,
     #[serde(default)]
-    parameters: BTreeMap<Spanned<String>, Spanned<f64>>,
+    parameters: BTreeMap<Spanned<String>, Spanned<ParamValue>>,
     #[serde(default)]
     coordinates: Vec<CoordSpec>,
     #[serde(default)]
     mass: BTreeMap<Spanned<String>, BTreeMap<Spanned<String>, Spanned<String>>>,
+    #[serde(default)]
+    coriolis: BTreeMap<Spanned<String>, BTreeMap<Spanned<String>, Spanned<String>>>,
+    #[serde(default)]
+    gravity: BTreeMap<Spanned<String>, Spanned<String>>,
+}
+
+/// A parameter's value: a number, or an expression in other parameters.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum ParamValue {
+    Number(f64),
+    Formula(String),
 }
 
 #[derive(Deserialize)]
@@ -55,8 +69,8 @@ struct CoordSpec {
     kind: Option<Spanned<String>>,
     limits: Option<Spanned<Vec<f64>>>,
     actuated: Option<bool>,
-    viscous: Option<Spanned<f64>>,
-    coulomb: Option<Spanned<f64>>,
+    viscous: Option<Spanned<ParamValue>>,
+    coulomb: Option<Spanned<ParamValue>>,
 }
 
 const RESERVED: [&str; 5] = ["sin", "cos", "tan", "sqrt", "pi"];
@@ -94,7 +108,7 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
 
     let mut graph = Graph::new();
     let mut symbols: BTreeMap<String, NodeId> = BTreeMap::new();
-    for (pname, value) in &spec.parameters {
+    for (pname, _) in &spec.parameters {
         let key = format!("parameters.{}", pname.get_ref());
         let n = pname.get_ref();
         if !is_identifier(n) || RESERVED.contains(&n.as_str()) {
@@ -104,15 +118,11 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
                 format!("`{n}` cannot be a parameter name (use letters, digits and `_`, not a function name or `pi`)"),
             ));
         }
-        let v = *value.get_ref();
-        if !v.is_finite() {
-            return Err(err(
-                value.span(),
-                &key,
-                format!("parameter value must be finite, got {v}"),
-            ));
-        }
-        let (_, node) = graph.add_var(n, VarKind::Parameter, Some(v));
+    }
+    let values = parameter_values(file, source, &spec.parameters)?;
+    for (pname, _) in &spec.parameters {
+        let n = pname.get_ref();
+        let (_, node) = graph.add_var(n, VarKind::Parameter, Some(values[n]));
         symbols.insert(n.clone(), node);
     }
 
@@ -177,12 +187,21 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
             coord.limits = Some((v[0], v[1]));
         }
         coord.actuated = c.actuated.unwrap_or(true);
-        for (field, slot, value) in [
-            ("viscous", &mut coord.viscous, &c.viscous),
-            ("coulomb", &mut coord.coulomb, &c.coulomb),
-        ] {
+        for (field, value) in [("viscous", &c.viscous), ("coulomb", &c.coulomb)] {
             if let Some(v) = value {
-                let x = *v.get_ref();
+                let x = match v.get_ref() {
+                    ParamValue::Number(x) => *x,
+                    ParamValue::Formula(text) => {
+                        let base = v.span().start + string_prefix_len(&source[v.span()]);
+                        eval_formula(text, &values).map_err(|e| {
+                            err(
+                                base + e.span.start..base + e.span.end,
+                                &format!("{key}.{field}"),
+                                e.message,
+                            )
+                        })?
+                    }
+                };
                 if !(x.is_finite() && x >= 0.0) {
                     return Err(err(
                         v.span(),
@@ -190,7 +209,11 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
                         format!("friction coefficient must be finite and non-negative, got {x}"),
                     ));
                 }
-                *slot = x;
+                if field == "viscous" {
+                    coord.viscous = x;
+                } else {
+                    coord.coulomb = x;
+                }
             }
         }
         coord_index.insert(n.clone(), i);
@@ -211,6 +234,17 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
             })
         };
 
+    let explicit = match spec.form.as_ref().map(|f| (f.get_ref().as_str(), f.span())) {
+        None | Some(("lagrangian", _)) => false,
+        Some(("explicit", _)) => true,
+        Some((other, span)) => {
+            return Err(err(
+                span,
+                "form",
+                format!("unknown form `{other}` (expected lagrangian or explicit)"),
+            ))
+        }
+    };
     let n = model.dof();
     let mut given = vec![false; n * n];
     for (row, cols) in &spec.mass {
@@ -230,16 +264,24 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
                     format!("`{}` is not a coordinate", col.get_ref()),
                 ));
             };
-            if given[i * n + j] || given[j * n + i] {
+            if given[i * n + j] || (!explicit && given[j * n + i]) {
                 return Err(err(
                     col.span(),
                     &key,
-                    "entry given twice (M is symmetric: give one of M_ij, M_ji)".into(),
+                    if explicit {
+                        "entry given twice".into()
+                    } else {
+                        "entry given twice (M is symmetric: give one of M_ij, M_ji)".into()
+                    },
                 ));
             }
             given[i * n + j] = true;
             let e = parse(&mut model, text, &key)?;
-            model.set_mass(i, j, e);
+            if explicit {
+                model.set_mass_entry(i, j, e);
+            } else {
+                model.set_mass(i, j, e);
+            }
         }
     }
     for i in 0..n {
@@ -255,8 +297,245 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
     if let Some(u) = &spec.potential {
         model.potential = parse(&mut model, u, "potential")?;
     }
+    if explicit {
+        model.symmetric_mass =
+            (0..n).all(|i| (0..n).all(|j| model.mass[i * n + j] == model.mass[j * n + i]));
+    }
+    if !explicit {
+        if let Some((key, _)) = spec.coriolis.iter().next() {
+            return Err(err(
+                key.span(),
+                &format!("coriolis.{}", key.get_ref()),
+                "`[coriolis]` is only read with `form = \"explicit\"`: a Lagrangian model derives C(q, q̇) from M(q)".into(),
+            ));
+        }
+        if let Some((key, _)) = spec.gravity.iter().next() {
+            return Err(err(
+                key.span(),
+                &format!("gravity.{}", key.get_ref()),
+                "`[gravity]` is only read with `form = \"explicit\"`: a Lagrangian model derives g(q) from `potential`".into(),
+            ));
+        }
+    } else {
+        explicit_parts(&mut model, &spec, &coord_index, &symbols, file, source)?;
+    }
+    // Friction coefficients as expressions, so that the regressor sees their parameters.
+    for (i, c) in spec.coordinates.iter().enumerate() {
+        for (field, value) in [("viscous", &c.viscous), ("coulomb", &c.coulomb)] {
+            if let Some(v) = value {
+                if let ParamValue::Formula(text) = v.get_ref() {
+                    let spanned = Spanned::new(v.span(), text.clone());
+                    let params: BTreeMap<String, NodeId> = symbols
+                        .iter()
+                        .filter(|(k, _)| !coord_index.contains_key(*k))
+                        .map(|(k, v)| (k.clone(), *v))
+                        .collect();
+                    let node = parse_expr(text, &mut model.graph, &params).map_err(|e| {
+                        let base =
+                            spanned.span().start + string_prefix_len(&source[spanned.span()]);
+                        err(
+                            base + e.span.start..base + e.span.end,
+                            &format!("coordinates[{i}].{field}"),
+                            e.message,
+                        )
+                    })?;
+                    if field == "viscous" {
+                        model.viscous[i] = node;
+                    } else {
+                        model.coulomb[i] = node;
+                    }
+                }
+            }
+        }
+    }
+    if let Some(list) = &spec.unknown {
+        let mut names = Vec::new();
+        for name in list.get_ref() {
+            if !spec
+                .parameters
+                .keys()
+                .any(|k| k.get_ref() == name.get_ref())
+            {
+                return Err(err(
+                    name.span(),
+                    "unknown",
+                    format!("`{}` is not a parameter", name.get_ref()),
+                ));
+            }
+            names.push(name.get_ref().clone());
+        }
+        model.unknown = Some(names);
+    }
     check_positive_definite(&model).map_err(|m| Diagnostic::new(file, m).with_key("mass"))?;
     Ok(model)
+}
+
+/// `[coriolis]` and `[gravity]` of an explicit-form model.
+fn explicit_parts(
+    model: &mut Model,
+    spec: &FileSpec,
+    coord_index: &BTreeMap<String, usize>,
+    symbols: &BTreeMap<String, NodeId>,
+    file: &str,
+    source: &str,
+) -> Result<(), Diagnostic> {
+    let n = model.dof();
+    let err = |span: std::ops::Range<usize>, key: &str, msg: String| {
+        Diagnostic::new(file, msg).with_key(key).at(source, span)
+    };
+    // C may read the velocities, named `<coordinate>_dot`.
+    let mut with_velocities = symbols.clone();
+    for (i, c) in model.coordinates.iter().enumerate() {
+        let name = format!("{}_dot", c.name);
+        if with_velocities.contains_key(&name) {
+            return Err(Diagnostic::new(
+                file,
+                format!(
+                    "`{name}` names a parameter and the velocity of `{}`",
+                    c.name
+                ),
+            )
+            .with_key("coriolis"));
+        }
+        with_velocities.insert(name, model.graph.var_node(model.qd[i]));
+    }
+    let lookup = |key: &Spanned<String>, what: &str| {
+        coord_index.get(key.get_ref()).copied().ok_or_else(|| {
+            err(
+                key.span(),
+                &format!("{what}.{}", key.get_ref()),
+                format!("`{}` is not a coordinate", key.get_ref()),
+            )
+        })
+    };
+    let parse = |model: &mut Model,
+                 text: &Spanned<String>,
+                 key: &str,
+                 syms: &BTreeMap<String, NodeId>|
+     -> Result<NodeId, Diagnostic> {
+        parse_expr(text.get_ref(), &mut model.graph, syms).map_err(|e| {
+            let base = text.span().start + string_prefix_len(&source[text.span()]);
+            err(base + e.span.start..base + e.span.end, key, e.message)
+        })
+    };
+    let mut coriolis = vec![model.graph.zero(); n * n];
+    for (row, cols) in &spec.coriolis {
+        let i = lookup(row, "coriolis")?;
+        for (col, text) in cols {
+            let j = lookup(col, "coriolis")?;
+            let key = format!("coriolis.{}.{}", row.get_ref(), col.get_ref());
+            let e = parse(model, text, &key, &with_velocities)?;
+            // C(q, q̇) must be linear in q̇.
+            for &v in &model.qd.clone() {
+                let d = model.graph.diff(e, v);
+                for &w in &model.qd.clone() {
+                    if model.graph.diff(d, w) != model.graph.zero() {
+                        return Err(err(
+                            text.span(),
+                            &key,
+                            "C(q, q̇) must be linear in the velocities".into(),
+                        ));
+                    }
+                }
+            }
+            coriolis[i * n + j] = e;
+        }
+    }
+    model.explicit_coriolis = Some(coriolis);
+    if !spec.gravity.is_empty() {
+        let mut gravity = vec![model.graph.zero(); n];
+        for (row, text) in &spec.gravity {
+            let i = lookup(row, "gravity")?;
+            let key = format!("gravity.{}", row.get_ref());
+            gravity[i] = parse(model, text, &key, symbols)?;
+        }
+        model.explicit_gravity = Some(gravity);
+    }
+    Ok(())
+}
+
+/// The values of every parameter: numbers as given, formulas evaluated in dependency
+/// order (a formula may use any other parameter; cycles are an error).
+fn parameter_values(
+    file: &str,
+    source: &str,
+    params: &BTreeMap<Spanned<String>, Spanned<ParamValue>>,
+) -> Result<BTreeMap<String, f64>, Diagnostic> {
+    let mut values: BTreeMap<String, f64> = BTreeMap::new();
+    let err = |span: std::ops::Range<usize>, key: &str, msg: String| {
+        Diagnostic::new(file, msg).with_key(key).at(source, span)
+    };
+    for (name, value) in params {
+        if let ParamValue::Number(v) = value.get_ref() {
+            if !v.is_finite() {
+                return Err(err(
+                    value.span(),
+                    &format!("parameters.{}", name.get_ref()),
+                    format!("parameter value must be finite, got {v}"),
+                ));
+            }
+            values.insert(name.get_ref().clone(), *v);
+        }
+    }
+    let all: Vec<&str> = params.keys().map(|k| k.get_ref().as_str()).collect();
+    // Each round resolves at least one formula, so at most as many rounds as formulas.
+    loop {
+        let mut progress = false;
+        let mut pending = None;
+        for (name, value) in params {
+            let ParamValue::Formula(text) = value.get_ref() else {
+                continue;
+            };
+            if values.contains_key(name.get_ref()) {
+                continue;
+            }
+            let key = format!("parameters.{}", name.get_ref());
+            let base = value.span().start + string_prefix_len(&source[value.span()]);
+            match eval_formula(text, &values) {
+                Ok(x) if x.is_finite() => {
+                    values.insert(name.get_ref().clone(), x);
+                    progress = true;
+                }
+                Ok(x) => {
+                    return Err(err(
+                        value.span(),
+                        &key,
+                        format!("parameter value must be finite, got {x}"),
+                    ))
+                }
+                Err(e) => {
+                    let known = e.message.starts_with("unknown symbol")
+                        && all.iter().any(|p| e.message.contains(&format!("`{p}`")));
+                    if !known {
+                        return Err(err(base + e.span.start..base + e.span.end, &key, e.message));
+                    }
+                    pending.get_or_insert((name.span(), key));
+                }
+            }
+        }
+        match pending {
+            None => return Ok(values),
+            Some((span, key)) if !progress => {
+                return Err(err(
+                    span,
+                    &key,
+                    "parameter formulas refer to each other in a cycle".into(),
+                ))
+            }
+            Some(_) => {}
+        }
+    }
+}
+
+/// Evaluates a formula over numeric parameter values.
+fn eval_formula(text: &str, values: &BTreeMap<String, f64>) -> Result<f64, ExprError> {
+    let mut g = Graph::new();
+    let mut symbols = BTreeMap::new();
+    for (name, &v) in values {
+        symbols.insert(name.clone(), g.constant(v));
+    }
+    let e = parse_expr(text, &mut g, &symbols)?;
+    Ok(g.eval(e, &[]))
 }
 
 /// Length of the opening quote(s) of a TOML string token.
@@ -289,6 +568,10 @@ fn check_positive_definite(model: &Model) -> Result<(), String> {
     let vars = model.assignment(&q, &vec![0.0; n]);
     let mut ev = crate::expr::Evaluator::new(&model.graph, &model.mass);
     let m = ev.eval(&model.graph, &vars);
+    // The symmetric part: xᵀMx > 0 for all x ≠ 0 whether or not M is symmetric.
+    let m: Vec<f64> = (0..n * n)
+        .map(|k| 0.5 * (m[k] + m[(k % n) * n + k / n]))
+        .collect();
     if let Some(bad) = m.iter().position(|x| !x.is_finite()) {
         return Err(format!("M(q) is not finite at q = {q:?} (entry {bad})"));
     }

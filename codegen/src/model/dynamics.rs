@@ -25,6 +25,9 @@ pub struct Dynamics {
     pub tau: Vec<NodeId>,
     /// Kinetic energy ½ q̇ᵀ M(q) q̇.
     pub kinetic: NodeId,
+    /// The linear parameterization in the base parameters of [`Model::unknown`], or why
+    /// there is none.
+    pub linear: Result<super::Linear, String>,
 }
 
 impl Dynamics {
@@ -54,8 +57,21 @@ impl Model {
             }
         }
         let qd_nodes: Vec<NodeId> = self.qd.iter().map(|&v| g.var_node(v)).collect();
-        let (christoffel, coriolis) = match &self.spatial {
-            None => {
+        let tree = self.tree.clone();
+        let (christoffel, coriolis) = match (&tree, &self.explicit_coriolis) {
+            (_, Some(given)) => {
+                // C is given and linear in q̇: c_ijk = ∂C_kj/∂q̇_i.
+                let mut christoffel = Vec::with_capacity(n * n * n);
+                for i in 0..n {
+                    for j in 0..n {
+                        for k in 0..n {
+                            christoffel.push(g.diff(given[k * n + j], self.qd[i]));
+                        }
+                    }
+                }
+                (christoffel, given.clone())
+            }
+            (None, None) => {
                 let dm = |i: usize, j: usize, k: usize| dmass[(i * n + j) * n + k];
                 let mut christoffel = Vec::with_capacity(n * n * n);
                 for i in 0..n {
@@ -80,7 +96,7 @@ impl Model {
                 }
                 (christoffel, coriolis)
             }
-            Some(tree) => {
+            (Some(tree), None) => {
                 // Column j of C(q, q̇) is the Newton–Euler pass with reference velocity e_j.
                 let mut coriolis = vec![g.zero(); n * n];
                 for (j, col) in tree.coriolis_columns(g, &qd_nodes).into_iter().enumerate() {
@@ -100,23 +116,26 @@ impl Model {
                 (christoffel, coriolis)
             }
         };
-        let gravity: Vec<NodeId> = self
-            .q
-            .iter()
-            .map(|&qk| g.diff(self.potential, qk))
-            .collect();
+        let gravity: Vec<NodeId> = match &self.explicit_gravity {
+            Some(given) => given.clone(),
+            None => self
+                .q
+                .iter()
+                .map(|&qk| g.diff(self.potential, qk))
+                .collect(),
+        };
         let (mut v, mut a) = (Vec::new(), Vec::new());
         for i in 0..n {
             v.push(input_var(g, &format!("v{i}")));
             a.push(input_var(g, &format!("a{i}")));
         }
-        let tau = match &self.spatial {
-            Some(tree) => {
+        let tau = match &tree {
+            Some(tree) if self.explicit_coriolis.is_none() => {
                 let vn: Vec<NodeId> = v.iter().map(|&x| g.var_node(x)).collect();
                 let an: Vec<NodeId> = a.iter().map(|&x| g.var_node(x)).collect();
                 tree.rnea(g, &qd_nodes, &vn, &an, true)
             }
-            None => {
+            _ => {
                 let mut tau = Vec::with_capacity(n);
                 for k in 0..n {
                     let mut terms = Vec::with_capacity(2 * n + 1);
@@ -135,8 +154,13 @@ impl Model {
         let mut ke_terms = Vec::with_capacity(n * n);
         for i in 0..n {
             for j in 0..n {
-                let w = if i == j { 0.5 } else { 1.0 };
-                if j < i {
+                // ½ Σᵢⱼ Mᵢⱼ q̇ᵢ q̇ⱼ: each off-diagonal pair once when M is symmetric.
+                let w = if i == j || !self.symmetric_mass {
+                    0.5
+                } else {
+                    1.0
+                };
+                if j < i && self.symmetric_mass {
                     continue;
                 }
                 let p = g.product([self.mass[i * n + j], qd_nodes[i], qd_nodes[j]]);
@@ -144,7 +168,7 @@ impl Model {
             }
         }
         let kinetic = g.sum_scaled(0.0, &ke_terms);
-        Dynamics {
+        let mut d = Dynamics {
             n,
             dmass,
             christoffel,
@@ -154,7 +178,11 @@ impl Model {
             a,
             tau,
             kinetic,
-        }
+            linear: Err(String::new()),
+        };
+        let unknown = self.unknown.clone();
+        d.linear = self.linear(&d, unknown.as_deref());
+        d
     }
 }
 

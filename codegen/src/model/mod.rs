@@ -2,10 +2,40 @@
 //! and the quantities derived from them.
 
 mod dynamics;
+pub mod linear;
 
 pub use dynamics::Dynamics;
+pub use linear::{
+    BaseParameter, Identifiability, Linear, LinearForm, StandardForms, StandardParameter,
+    TreeRequest,
+};
 
 use crate::expr::{Graph, NodeId, VarId, VarKind};
+use std::sync::Arc;
+
+/// The dynamics of a kinematic tree, for models whose C, τ and regressor come from
+/// Newton–Euler passes instead of differentiating M. Implemented by the multibody layer,
+/// which builds on this one (frontends → tree → multibody → model → emission).
+pub trait TreeMechanics: std::fmt::Debug + Send + Sync {
+    /// The columns of C(q, q̇) with `qd` the velocity nodes.
+    fn coriolis_columns(&self, g: &mut Graph, qd: &[NodeId]) -> Vec<Vec<NodeId>>;
+    /// τ = M(q) a + C(q, q̇) v (+ g(q) when `with_gravity`).
+    fn rnea(
+        &self,
+        g: &mut Graph,
+        qd: &[NodeId],
+        v: &[NodeId],
+        a: &[NodeId],
+        with_gravity: bool,
+    ) -> Vec<NodeId>;
+    /// The standard inertial and friction parameters of the unknown bodies and the
+    /// dynamics as linear forms in them; returns the unknown body names too.
+    fn standard_forms(
+        &self,
+        model: &mut Model,
+        request: &TreeRequest,
+    ) -> Result<(Vec<String>, StandardForms), String>;
+}
 
 /// What a generalized coordinate measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -85,9 +115,25 @@ pub struct Model {
     pub mass: Vec<NodeId>,
     /// U(q).
     pub potential: NodeId,
+    /// Viscous friction coefficient of each coordinate as an expression (a constant, or in
+    /// the parameters of a hand-written model).
+    pub viscous: Vec<NodeId>,
+    /// Coulomb friction level of each coordinate as an expression.
+    pub coulomb: Vec<NodeId>,
+    /// Whether M(q) is symmetric. Models written in explicit form (actuator-scaled
+    /// models such as K⁻¹M) may not be; their C(q, q̇) and g(q) are given, not derived.
+    pub symmetric_mass: bool,
+    /// The C(q, q̇) of an explicit-form model, row-major, in q and the velocities.
+    pub explicit_coriolis: Option<Vec<NodeId>>,
+    /// The g(q) of an explicit-form model.
+    pub explicit_gravity: Option<Vec<NodeId>>,
+    /// What the regressor treats as unknown: parameter names of a hand-written model
+    /// (`unknown = […]` of the description), link names of a tree; `None` means every
+    /// parameter the dynamics is polynomial in, or every body.
+    pub unknown: Option<Vec<String>>,
     /// For kinematic trees: the symbolic bodies, so that C and τ come from Newton–Euler
     /// passes instead of differentiating M.
-    pub spatial: Option<crate::multibody::SpatialTree>,
+    pub tree: Option<Arc<dyn TreeMechanics>>,
 }
 
 impl Model {
@@ -116,6 +162,14 @@ impl Model {
             qd.push(graph.add_var(&name, VarKind::Velocity(i as u32), None).0);
         }
         let zero = graph.zero();
+        let viscous = coordinates
+            .iter()
+            .map(|c| graph.constant(c.viscous))
+            .collect();
+        let coulomb = coordinates
+            .iter()
+            .map(|c| graph.constant(c.coulomb))
+            .collect();
         Model {
             name: name.to_string(),
             source: source.to_string(),
@@ -127,13 +181,25 @@ impl Model {
             qd,
             mass: vec![zero; n * n],
             potential: zero,
-            spatial: None,
+            viscous,
+            coulomb,
+            symmetric_mass: true,
+            explicit_coriolis: None,
+            explicit_gravity: None,
+            unknown: None,
+            tree: None,
         }
     }
 
     /// Number of generalized coordinates.
     pub fn dof(&self) -> usize {
         self.coordinates.len()
+    }
+
+    /// Sets Mᵢⱼ only (explicit-form models, whose M need not be symmetric).
+    pub fn set_mass_entry(&mut self, i: usize, j: usize, e: NodeId) {
+        let n = self.dof();
+        self.mass[i * n + j] = e;
     }
 
     /// Sets Mᵢⱼ and Mⱼᵢ.

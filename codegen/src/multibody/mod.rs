@@ -12,6 +12,7 @@
 //! origins and axes) are folded as constants, with round-off of exact rotations (entries
 //! within 1e-15 of 0 or ±1) snapped so that zero terms vanish from the graph.
 
+mod regressor;
 pub mod spatial;
 
 pub use spatial::SpatialTree;
@@ -296,6 +297,20 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
             .collect(),
         inertia: inertias,
         gravity: tree.gravity,
+        bodies: tree
+            .bodies
+            .iter()
+            .map(|b| spatial::BodyData {
+                name: b.name.clone(),
+                merged: b.frames.iter().map(|f| f.name.clone()).collect(),
+                joint: b.joint.name.clone(),
+                mass: b.inertia.mass,
+                com: b.inertia.com,
+                inertia: b.inertia.inertia,
+                viscous: b.joint.damping,
+                coulomb: b.joint.friction,
+            })
+            .collect(),
     };
     // M column by column: τ(q, 0, 0, e_j) without gravity.
     let zeros = vec![g.zero(); n];
@@ -310,6 +325,6 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
             model.set_mass(a, b, entry);
         }
     }
-    model.spatial = Some(spatial);
+    model.tree = Some(std::sync::Arc::new(spatial));
     model
 }

@@ -150,19 +150,43 @@ pub struct SpatialTree {
     pub(crate) inertia: Vec<SpatialInertia>,
     /// Gravity acceleration in base coordinates.
     pub(crate) gravity: [f64; 3],
+    /// What the description says of each body, for its standard parameters.
+    pub(crate) bodies: Vec<BodyData>,
+}
+
+/// A body's description data: names, inertia about its centre of mass and joint friction.
+#[derive(Clone, Debug)]
+pub(crate) struct BodyData {
+    /// Link name.
+    pub name: String,
+    /// Names of the links merged into it by fixed joints.
+    pub merged: Vec<String>,
+    /// Joint name.
+    pub joint: String,
+    /// Mass.
+    pub mass: f64,
+    /// Centre of mass in the body frame.
+    pub com: [f64; 3],
+    /// Inertia tensor about the centre of mass, in the body frame.
+    pub inertia: [[f64; 3]; 3],
+    /// Viscous friction of the joint.
+    pub viscous: f64,
+    /// Coulomb friction of the joint.
+    pub coulomb: f64,
 }
 
 impl SpatialTree {
-    /// τ = M(q) a + C(q, q̇) v (+ g(q) when `with_gravity`), all arguments graph nodes
-    /// (constants allowed: zero and unit vectors make the pass sparse).
-    pub fn rnea(
+    /// The forward pass: every body's velocity V = J q̇, reference velocity W = J v and
+    /// acceleration A = J a + J̇(q̇) v (minus gravity when `with_gravity`), in body
+    /// coordinates.
+    pub(crate) fn kinematics(
         &self,
         g: &mut Graph,
         qd: &[NodeId],
         v: &[NodeId],
         a: &[NodeId],
         with_gravity: bool,
-    ) -> Vec<NodeId> {
+    ) -> Vec<[Sv; 3]> {
         let n = self.parent.len();
         let zero = Sv::zero(g);
         let base_acc = if with_gravity {
@@ -175,14 +199,11 @@ impl SpatialTree {
         } else {
             zero
         };
-        let mut vel = Vec::with_capacity(n);
-        let mut rvel = Vec::with_capacity(n);
-        let mut acc = Vec::with_capacity(n);
-        let mut force = Vec::with_capacity(n);
+        let mut out: Vec<[Sv; 3]> = Vec::with_capacity(n);
         for i in 0..n {
-            let (vp, wp, ap) = match self.parent[i] {
-                Some(p) => (vel[p], rvel[p], acc[p]),
-                None => (zero, zero, base_acc),
+            let [vp, wp, ap] = match self.parent[i] {
+                Some(p) => out[p],
+                None => [zero, zero, base_acc],
             };
             let pose = &self.pose[i];
             let (ax, pr) = (&self.axis[i], self.prismatic[i]);
@@ -196,29 +217,48 @@ impl SpatialTree {
                 .motion_to_body(g, &ap)
                 .add(g, &sa)
                 .add(g, &coriolis_acc);
-            let inr = &self.inertia[i];
-            let fi = if inr.zero {
-                zero
-            } else {
-                let ia = inr.apply(g, &ai);
-                let iw = inr.apply(g, &wi);
-                let iv = inr.apply(g, &vi);
-                let vxw = vi.cross_motion(g, &wi);
-                let t1 = vi.cross_force(g, &iw);
-                let t2 = inr.apply(g, &vxw);
-                let t3 = wi.cross_force(g, &iv);
-                let sum = t1.add(g, &t2).add(g, &t3);
-                let half = Sv {
-                    w: sum.w.map(|x| g.scale(0.5, x)),
-                    l: sum.l.map(|x| g.scale(0.5, x)),
-                };
-                ia.add(g, &half)
-            };
-            vel.push(vi);
-            rvel.push(wi);
-            acc.push(ai);
-            force.push(fi);
+            out.push([vi, wi, ai]);
         }
+        out
+    }
+
+    /// The wrench a body of inertia `inr` needs for the motion `[V, W, A]` of
+    /// [`SpatialTree::kinematics`]: I A + B(V) W with the Christoffel-consistent B.
+    pub(crate) fn body_force(g: &mut Graph, inr: &SpatialInertia, motion: &[Sv; 3]) -> Sv {
+        let [vi, wi, ai] = motion;
+        if inr.zero {
+            return Sv::zero(g);
+        }
+        let ia = inr.apply(g, ai);
+        let iw = inr.apply(g, wi);
+        let iv = inr.apply(g, vi);
+        let vxw = vi.cross_motion(g, wi);
+        let t1 = vi.cross_force(g, &iw);
+        let t2 = inr.apply(g, &vxw);
+        let t3 = wi.cross_force(g, &iv);
+        let sum = t1.add(g, &t2).add(g, &t3);
+        let half = Sv {
+            w: sum.w.map(|x| g.scale(0.5, x)),
+            l: sum.l.map(|x| g.scale(0.5, x)),
+        };
+        ia.add(g, &half)
+    }
+
+    /// τ = M(q) a + C(q, q̇) v (+ g(q) when `with_gravity`), all arguments graph nodes
+    /// (constants allowed: zero and unit vectors make the pass sparse).
+    pub fn rnea(
+        &self,
+        g: &mut Graph,
+        qd: &[NodeId],
+        v: &[NodeId],
+        a: &[NodeId],
+        with_gravity: bool,
+    ) -> Vec<NodeId> {
+        let n = self.parent.len();
+        let motion = self.kinematics(g, qd, v, a, with_gravity);
+        let mut force: Vec<Sv> = (0..n)
+            .map(|i| Self::body_force(g, &self.inertia[i], &motion[i]))
+            .collect();
         let mut tau = vec![g.zero(); n];
         for i in (0..n).rev() {
             tau[i] = force[i].joint_dot(g, &self.axis[i], self.prismatic[i]);
