@@ -100,10 +100,21 @@ fn mass_matrix_is_symmetric_positive_definite() {
         let mut rng = Rng::new(11);
         for _ in 0..STATES {
             let (q, _) = sym.random_state(&mut rng);
-            let m = mat(h, |o| h.mass_matrix(&q, o).unwrap());
-            for i in 0..n {
-                for j in 0..n {
-                    assert_eq!(m[i * n + j], m[j * n + i], "{}: M not symmetric", h.name());
+            let mut m = mat(h, |o| h.mass_matrix(&q, o).unwrap());
+            if h.symmetric_mass() {
+                for i in 0..n {
+                    for j in 0..n {
+                        assert_eq!(m[i * n + j], m[j * n + i], "{}: M not symmetric", h.name());
+                    }
+                }
+            } else {
+                // Explicit-form models (M̄ = K⁻¹M): xᵀM̄x > 0 means the symmetric part is
+                // positive definite.
+                let t = m.clone();
+                for i in 0..n {
+                    for j in 0..n {
+                        m[i * n + j] = 0.5 * (t[i * n + j] + t[j * n + i]);
+                    }
                 }
             }
             // Cholesky by hand: every pivot positive.
@@ -123,7 +134,8 @@ fn mass_matrix_is_symmetric_positive_definite() {
 
 #[test]
 fn mdot_equals_c_plus_c_transpose() {
-    for (h, sym) in bundled() {
+    // Explicit-form models give C, not derive it from a symmetric M.
+    for (h, sym) in bundled().into_iter().filter(|(h, _)| h.symmetric_mass()) {
         let n = h.dof();
         let mut rng = Rng::new(12);
         for _ in 0..STATES {
