@@ -139,6 +139,11 @@ fn index(modules: &[GeneratedModule]) -> String {
         "/// Every bundled model, in file-name order.\npub static MODELS: &[&dyn ::eldyn_runtime::DynModel] = &[{}];",
         list(&|m| format!("&{}::HANDLE", m.module))
     );
+    let _ = writeln!(
+        s,
+        "/// The linear parameterization of every bundled model (`None` without unknown parameters), in the order of [`MODELS`].\npub static LINEAR_MODELS: &[Option<&dyn ::eldyn_runtime::DynLinear>] = &[{}];",
+        list(&|m| format!("{}::LINEAR", m.module))
+    );
     let _ = writeln!(s, "/// Module names of [`MODELS`], in the same order.\npub static MODULE_NAMES: &[&str] = &[{}];", list(&|m| format!("{:?}", m.module)));
     let _ = writeln!(
         s,

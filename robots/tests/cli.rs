@@ -327,3 +327,122 @@ fn gravity_of_a_tree_can_be_set_by_the_generator_call() {
         Some(2)
     );
 }
+
+/// `eldyn regressor`: the documented JSON, τ = Yθ + κ_Y equal to `eldyn eval`'s τ, the
+/// generated code and the interpreter agreeing, and `--unknown` choosing the set.
+#[test]
+fn regressor_json_reproduces_eval_and_the_base_set() {
+    let state = ["--q", "0.3,-0.2", "--qd", "1,0.5", "--qdd", "0.1,0.2"];
+    let eval = json(&eldyn(
+        &[&["eval", "pelican"][..], &state, &["--json"]].concat(),
+    ));
+    let gen = json(&eldyn(
+        &[&["regressor", "pelican"][..], &state, &["--json"]].concat(),
+    ));
+    let keys: Vec<&str> = gen
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "robot",
+            "names",
+            "parameters",
+            "Y",
+            "tau",
+            "nominal",
+            "unknown"
+        ]
+    );
+    assert_eq!(gen["parameters"][2]["formula"], "m2");
+    assert_eq!(gen["Y"].as_array().unwrap().len(), 2);
+    assert_eq!(gen["Y"][0].as_array().unwrap().len(), 3);
+    for k in 0..2 {
+        let (a, b) = (num(&gen["tau"][k]), num(&eval["tau"][k]));
+        assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()), "τ{k}: {a} vs {b}");
+    }
+    // The interpreter on the same description, through --unknown with the default set.
+    let interp = json(&eldyn(
+        &[
+            &["regressor", "pelican", "--unknown", "m2,I2,lc2"][..],
+            &state,
+            &["--json"],
+        ]
+        .concat(),
+    ));
+    for r in 0..2 {
+        for c in 0..3 {
+            let (a, b) = (num(&gen["Y"][r][c]), num(&interp["Y"][r][c]));
+            assert!((a - b).abs() < 1e-13 * (1.0 + b.abs()));
+        }
+    }
+    // Every dynamic parameter unknown: the four base parameters, same τ, no nominal part.
+    let all = json(&eldyn(
+        &[
+            &["regressor", "pelican", "--unknown", "m1,lc1,I1,m2,lc2,I2"][..],
+            &state,
+            &["--json"],
+        ]
+        .concat(),
+    ));
+    assert_eq!(all["parameters"].as_array().unwrap().len(), 4);
+    assert_eq!(all["parameters"][2]["formula"], "lc1*m1 + 0.26*m2");
+    for k in 0..2 {
+        assert!((num(&all["tau"][k]) - num(&eval["tau"][k])).abs() < 1e-12);
+        assert_eq!(num(&all["nominal"][k]), 0.0);
+    }
+    // Trees: a link name as the unknown set. With the rest of the arm known, all ten
+    // inertial parameters of the last link are identifiable (as in payload
+    // identification), and τ still agrees.
+    let ur5_state = [
+        "--q",
+        "0.1,0.2,0.3,0.4,0.5,0.6",
+        "--qd",
+        "0.1,-0.2,0.3,-0.4,0.5,-0.6",
+    ];
+    let eval = json(&eldyn(
+        &[&["eval", "ur5"][..], &ur5_state, &["--json"]].concat(),
+    ));
+    let one = json(&eldyn(
+        &[
+            &["regressor", "ur5", "--unknown", "wrist_3_link"][..],
+            &ur5_state,
+            &["--json"],
+        ]
+        .concat(),
+    ));
+    assert_eq!(one["parameters"].as_array().unwrap().len(), 10);
+    assert_eq!(one["unknown"], serde_json::json!(["wrist_3_link"]));
+    for k in 0..6 {
+        let (a, b) = (num(&one["tau"][k]), num(&eval["tau"][k]));
+        assert!((a - b).abs() < 1e-10 * (1.0 + b.abs()), "τ{k}: {a} vs {b}");
+    }
+}
+
+#[test]
+fn regressor_errors_are_located_and_exit_2() {
+    for (args, expect) in [
+        (
+            &["regressor", "pelican", "--unknown", "nope"][..],
+            "`nope` is not a parameter",
+        ),
+        (
+            &["regressor", "ur5", "--unknown", "nope"][..],
+            "`nope` is not a moving link",
+        ),
+        (
+            &["regressor", "pelican", "--q", "1,2,3"][..],
+            "--q: expected 2 values",
+        ),
+        (&["regressor", "no_such_robot"][..], "unknown robot"),
+    ] {
+        let out = eldyn(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expect), "{args:?}: {err}");
+        assert!(!err.contains("panicked"));
+    }
+}

@@ -204,3 +204,99 @@ impl<M: Model<N> + Sync, const N: usize> DynModel for Erased<M, N> {
         write_vector(&qdd, out)
     }
 }
+
+/// Object-safe view of a [`LinearModel`](crate::LinearModel), for tools that pick a model
+/// by name at run time. Matrices are row-major `n × p` slices; lengths are checked and a
+/// wrong one is a [`DynamicsError::DimensionMismatch`].
+pub trait DynLinear: Sync {
+    /// Number of coordinates `n`.
+    fn dof(&self) -> usize;
+    /// Number of base parameters `p`.
+    fn parameter_count(&self) -> usize;
+    /// Base parameter `i`, or `None` when `i ≥ p`.
+    fn parameter(&self, i: usize) -> Option<crate::Parameter>;
+    /// What the description treats as unknown.
+    fn unknown(&self) -> &'static [&'static str];
+    /// Writes Y(q, q̇, q̈) (row-major, `n·p` entries) into `out`.
+    fn regressor(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), DynamicsError>;
+    /// Writes κ_Y(q, q̇, q̈) (`n` entries) into `out`.
+    fn regressor_nominal(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), DynamicsError>;
+}
+
+/// Wraps a statically-sized [`LinearModel`](crate::LinearModel) so that it implements
+/// [`DynLinear`]; a tuple struct so it can be built in a constant.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ErasedLinear<M, const N: usize, const P: usize>(pub M);
+
+impl<M: crate::LinearModel<N, P> + Sync, const N: usize, const P: usize> DynLinear
+    for ErasedLinear<M, N, P>
+{
+    fn dof(&self) -> usize {
+        N
+    }
+
+    fn parameter_count(&self) -> usize {
+        P
+    }
+
+    fn parameter(&self, i: usize) -> Option<crate::Parameter> {
+        M::PARAMETERS.get(i).copied()
+    }
+
+    fn unknown(&self) -> &'static [&'static str] {
+        M::UNKNOWN
+    }
+
+    fn regressor(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        let (q, qd, qdd) = (
+            vector::<N>("q", q)?,
+            vector::<N>("qd", qd)?,
+            vector::<N>("qdd", qdd)?,
+        );
+        if out.len() != N * P {
+            return Err(DynamicsError::DimensionMismatch {
+                what: "out",
+                expected: N * P,
+                got: out.len(),
+            });
+        }
+        let y = self.0.regressor(&q, &qd, &qdd);
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = y[(k / P, k % P)];
+        }
+        Ok(())
+    }
+
+    fn regressor_nominal(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        let (q, qd, qdd) = (
+            vector::<N>("q", q)?,
+            vector::<N>("qd", qd)?,
+            vector::<N>("qdd", qdd)?,
+        );
+        write_vector(&self.0.regressor_nominal(&q, &qd, &qdd), out)
+    }
+}

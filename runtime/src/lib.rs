@@ -84,7 +84,7 @@ pub use bounds::{Bound, Bounds};
 pub use cholesky::Cholesky;
 pub use control::{ControlError, ControlOutput, Controller, Measured};
 pub use dynamics::forward_dynamics;
-pub use erased::{DynModel, Erased};
+pub use erased::{DynLinear, DynModel, Erased, ErasedLinear};
 pub use error::DynamicsError;
 pub use integrate::{rk4_step, OdeState, State};
 pub use linear::{LinearModel, Parameter, Parametric};

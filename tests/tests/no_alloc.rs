@@ -59,3 +59,50 @@ fn generated_functions_do_not_allocate() {
         assert_eq!(count, 0, "{module} allocated {count} times");
     }
 }
+
+fn exercise_linear<M: eldyn_runtime::LinearModel<N, P> + Copy, const N: usize, const P: usize>(
+    model: M,
+) -> usize {
+    let q = SVector::<f64, N>::from_fn(|i, _| 0.3 + 0.1 * i as f64);
+    let qd = SVector::<f64, N>::from_fn(|i, _| -0.2 + 0.15 * i as f64);
+    let (count, _) = allocations(|| {
+        let theta = model.theta();
+        let y = model.regressor(&q, &qd, &qd) * theta + model.regressor_nominal(&q, &qd, &qd);
+        let phi = model.phi(&q, &qd, &qd, &qd) * theta + model.kappa(&q, &qd, &qd, &qd);
+        let g = model.gravity_regressor(&q) * theta + model.gravity_nominal(&q);
+        let f = model.friction_regressor(&qd) * theta + model.friction_nominal(&qd);
+        let m = model.mass_matrix_theta(&q, &theta);
+        let c = model.coriolis_theta(&q, &qd, &theta);
+        let t = model.tau_theta(&q, &qd, &qd, &qd, &theta);
+        let id = model.inverse_dynamics_theta(&q, &qd, &qd, &theta);
+        let plant = eldyn_runtime::Parametric::new(model, theta);
+        let a = forward_dynamics(&plant, &q, &qd, &t);
+        (y, phi, g, f, m, c, t, id, a.is_ok())
+    });
+    count
+}
+
+#[test]
+fn regressor_and_parametric_functions_do_not_allocate() {
+    macro_rules! each {
+        ($($m:ident),*) => {
+            let listed = [$(stringify!($m)),*];
+            assert_eq!(listed.len(), eldyn_robots::MODULE_NAMES.len(), "list every bundled model");
+            $(
+                let count = exercise_linear(eldyn_robots::$m::HANDLE.0);
+                assert_eq!(count, 0, "{} allocated {count} times", stringify!($m));
+            )*
+        };
+    }
+    each!(
+        boom_crane,
+        citedi,
+        gripper_arm,
+        panda,
+        pelican,
+        pelican_urdf,
+        pendulum,
+        puma560,
+        ur5
+    );
+}

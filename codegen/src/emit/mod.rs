@@ -353,6 +353,7 @@ fn emit_with(
     let mut namer = Namer::new(&[
         "N",
         "P",
+        "LINEAR",
         "NAMES",
         "HANDLE",
         "FRICTION_VISCOUS",
@@ -583,7 +584,11 @@ fn emit_with(
         .as_ref()
         .map_err(|e| format!("linear parameterization: {e}"))?;
     let (regressor_items, regressor_impl) = if linear.is_empty() {
-        (TokenStream::new(), TokenStream::new())
+        let none = quote! {
+            /// This model has no unknown parameters, so no linear parameterization.
+            pub const LINEAR: Option<&'static dyn ::eldyn_runtime::DynLinear> = None;
+        };
+        (none, TokenStream::new())
     } else {
         let r = regressor::emit(model, linear, &names, &type_name)?;
         for b in &r.bodies {

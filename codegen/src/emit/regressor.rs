@@ -284,6 +284,8 @@ pub(super) fn emit(
         #[doc = #p_doc]
         #(#table)*
         pub const P: usize = #p_lit;
+        /// Object-safe handle of the linear parameterization, for tools that pick a model at run time.
+        pub const LINEAR: Option<&'static dyn ::eldyn_runtime::DynLinear> = Some(&::eldyn_runtime::ErasedLinear::<#type_name, N, P>(#type_name));
     };
     let imp = quote! {
         impl ::eldyn_runtime::LinearModel<N, P> for #type_name {

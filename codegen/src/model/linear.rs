@@ -74,7 +74,7 @@ pub struct StandardForms {
 pub struct BaseParameter {
     /// `theta<i>`, 1-based.
     pub name: String,
-    /// The combination in standard parameters, e.g. `lc2^2*m2 + I2`.
+    /// The combination in standard parameters (by name), e.g. `lc2^2*m2 + I2`.
     pub formula: String,
     /// Its value from the description.
     pub value: f64,
@@ -734,12 +734,7 @@ fn round_sig(x: f64) -> f64 {
 fn combination_formula(standard: &[StandardParameter], comb: &[(usize, f64)]) -> String {
     let mut s = String::new();
     for (i, &(j, k)) in comb.iter().enumerate() {
-        let term = &standard[j].formula;
-        let term = if term.contains(" + ") || term.contains(" - ") {
-            format!("({term})")
-        } else {
-            term.clone()
-        };
+        let term = standard[j].name.clone();
         let (sign, mag) = if k < 0.0 { ("-", -k) } else { ("+", k) };
         let body = if mag == 1.0 {
             term

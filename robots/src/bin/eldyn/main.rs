@@ -6,6 +6,7 @@ mod args;
 mod bench;
 mod bounds;
 mod eval;
+mod regressor;
 mod simulate;
 
 use std::process::ExitCode;
@@ -22,6 +23,8 @@ USAGE:
                    [--t-end 10] [--dt 1e-3] [--sample-period T] [--torque-limit L]
                    [--every K] [--csv out.csv] [--plot out.svg] [--json]
     eldyn bench <robot> [--json]
+    eldyn regressor <robot | description file> [--unknown a,b,…] [--q …] [--qd …] [--qdd …]
+                    [--gravity x,y,z] [--json]
     eldyn bounds <robot | description file> [--method textbook|tight|both]
                  [--domain full|limits] [--qd-max X] [--qdd-max Y] [--max-boxes N] [--json]
 
@@ -47,6 +50,10 @@ COMMANDS:
                 coordinates get zero torque.
     bench       median time per call of the generated M, C, g, τ of a bundled robot and
                 of the numeric reference (RNEA/CRBA for trees, the interpreter otherwise)
+    regressor   the base parameters θ (name, formula, value) of the linear
+                parameterization and Y(q, q̇, q̈) at one state (0 where not given), with
+                τ = Yθ + κ_Y; --unknown chooses the unknown parameters (hand-written
+                models) or links (URDF/DH trees) and uses the interpreter
     bounds      certified bound constants of Properties 4.1–4.4 (textbook Table 4.1 and
                 tight), each beside its best sampled value; interval branch-and-bound
                 limited by --max-boxes per constant (default 20000), not by time
@@ -80,6 +87,9 @@ fn run(argv: Vec<String>) -> Result<(), CliError> {
         "list" => eval::list(&args::Args::parse(&rest, &[], &["json"])?),
         "generate" => eval::generate(&args::Args::parse(&rest, &["gravity"], &[])?),
         "bounds" => bounds::bounds(&args::Args::parse(&rest, bounds::OPTIONS, &["json"])?),
+        "regressor" => {
+            regressor::regressor(&args::Args::parse(&rest, regressor::OPTIONS, &["json"])?)
+        }
         "bench" => bench::bench(&args::Args::parse(&rest, &[], &["json"])?),
         "simulate" => simulate::simulate(&args::Args::parse(
             &rest,
