@@ -724,3 +724,53 @@ fn citedi_plant_for_any_theta() {
         "{err:?}"
     );
 }
+
+/// The tree regressors against an independent numeric one: the reference RNEA run once
+/// per standard parameter with every other body massless. Every standard column (from the
+/// interpreter) and every generated base column (its leader's column) agree to 1e-10.
+#[test]
+fn tree_regressors_agree_with_the_reference_rnea() {
+    const SUFFIX: [&str; 10] = ["xx", "xy", "xz", "yy", "yz", "zz", "mx", "my", "mz", "m"];
+    for file in ["pelican.urdf", "puma560.dh.toml", "ur5.urdf", "panda.urdf", "gripper_arm.urdf"] {
+        let tree = eldyn_codegen::tree::load_description(eldyn_tests::description(file)).unwrap();
+        let sym = Symbolic::load(file);
+        let linear = sym.dynamics.linear.as_ref().unwrap();
+        let n = sym.n();
+        // Standard parameter s is column 10 j + c of the reference (friction has none).
+        let column: Vec<Option<usize>> = linear
+            .forms
+            .standard
+            .iter()
+            .map(|p| {
+                tree.bodies.iter().enumerate().find_map(|(j, b)| {
+                    let rest = p.name.strip_prefix(&b.name)?.strip_prefix('_')?;
+                    SUFFIX.iter().position(|s| *s == rest).map(|c| 10 * j + c)
+                })
+            })
+            .collect();
+        assert_eq!(column.iter().flatten().count(), 10 * n, "{file}");
+        let outputs: Vec<_> = linear.forms.y.coeffs.iter().flatten().copied().collect();
+        let mut ev = eldyn_codegen::expr::Evaluator::new(&sym.model.graph, &outputs);
+        let p = linear.forms.standard.len();
+        let mut rng = Rng::new(7);
+        for _ in 0..30 {
+            let (q, qd) = sym.random_state(&mut rng);
+            let qdd: Vec<f64> = (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let reference = eldyn_codegen::reference::regressor(&tree, &q, &qd, &qdd).unwrap();
+            let mut vars = sym.model.assignment(&q, &qd);
+            for k in 0..n {
+                vars[linear.qdd[k].index()] = qdd[k];
+                vars[linear.sgn[k].index()] = 0.0;
+            }
+            let vals = ev.eval(&sym.model.graph, &vars);
+            let scale = 1.0 + reference.abs().max();
+            for (s, col) in column.iter().enumerate() {
+                let Some(col) = *col else { continue };
+                for k in 0..n {
+                    let (a, b) = (vals[k * p + s], reference[(k, col)]);
+                    assert!((a - b).abs() <= 1e-10 * scale, "{file}: Y[{k}][{}] {a} vs {b}", linear.forms.standard[s].name);
+                }
+            }
+        }
+    }
+}

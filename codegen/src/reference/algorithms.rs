@@ -85,9 +85,13 @@ pub fn rnea(
     check_len(tree, "q", q)?;
     check_len(tree, "qd", qd)?;
     check_len(tree, "qdd", qdd)?;
-    let models = body_models(tree);
+    Ok(rnea_with(&body_models(tree), tree.gravity, q, qd, qdd))
+}
+
+/// The RNEA over given body models.
+fn rnea_with(models: &[BodyModel], gravity: [f64; 3], q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
     let n = models.len();
-    let g = Vector3::from(tree.gravity);
+    let g = Vector3::from(gravity);
     // The base accelerates upwards at −g instead of applying gravity to every body.
     let a_base = Motion {
         ang: Vector3::zeros(),
@@ -125,7 +129,62 @@ pub fn rnea(
             f[p] = f[p].add(&back);
         }
     }
-    Ok(tau)
+    tau
+}
+
+/// The standard regressor by the RNEA applied once per standard parameter: column
+/// `10 j + c` is the inverse dynamics with every body massless except body `j`, which has
+/// the unit inertia of parameter `c` in the order [Ī_xx, Ī_xy, Ī_xz, Ī_yy, Ī_yz, Ī_zz,
+/// m c_x, m c_y, m c_z, m] (inertia about the body frame's origin). No friction columns.
+pub fn regressor(
+    tree: &RigidBodyTree,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<DMatrix<f64>, ReferenceError> {
+    check_len(tree, "q", q)?;
+    check_len(tree, "qd", qd)?;
+    check_len(tree, "qdd", qdd)?;
+    let mut models = body_models(tree);
+    let n = models.len();
+    let zero = SpatialInertia {
+        mass: 0.0,
+        h: Vector3::zeros(),
+        ibar: Matrix3::zeros(),
+    };
+    let mut y = DMatrix::zeros(n, 10 * n);
+    for j in 0..n {
+        for c in 0..10 {
+            for (i, m) in models.iter_mut().enumerate() {
+                m.inertia = if i == j { unit_inertia(c) } else { zero };
+            }
+            let col = rnea_with(&models, tree.gravity, q, qd, qdd);
+            for (k, x) in col.into_iter().enumerate() {
+                y[(k, 10 * j + c)] = x;
+            }
+        }
+    }
+    Ok(y)
+}
+
+/// The spatial inertia whose standard parameter `c` is 1 and the others 0.
+fn unit_inertia(c: usize) -> SpatialInertia {
+    let mut s = SpatialInertia {
+        mass: 0.0,
+        h: Vector3::zeros(),
+        ibar: Matrix3::zeros(),
+    };
+    let pairs = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+    match c {
+        0..=5 => {
+            let (a, b) = pairs[c];
+            s.ibar[(a, b)] = 1.0;
+            s.ibar[(b, a)] = 1.0;
+        }
+        6..=8 => s.h[c - 6] = 1.0,
+        _ => s.mass = 1.0,
+    }
+    s
 }
 
 /// Gravity torques `g(q) = RNEA(q, 0, 0)`.

@@ -16,7 +16,7 @@ pub mod spatial;
 
 use crate::tree::RigidBodyTree;
 
-pub use algorithms::{coriolis_vector, crba, gravity_vector, rnea};
+pub use algorithms::{coriolis_vector, crba, gravity_vector, regressor, rnea};
 pub use coriolis::{coriolis_matrix_fd, mass_matrix_partials_fd};
 
 /// Errors of the reference algorithms (only argument shapes can be wrong).
