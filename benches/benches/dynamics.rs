@@ -8,7 +8,7 @@ use eldyn_benches::{description, state};
 use eldyn_codegen::expr::Evaluator;
 use eldyn_codegen::reference;
 use eldyn_runtime::nalgebra::SVector;
-use eldyn_runtime::Model;
+use eldyn_runtime::{LinearModel, Model};
 
 fn generated<M: Model<N>, const N: usize>(c: &mut Criterion, group: &str, model: M) {
     let (q, qd, qdd) = state(N);
@@ -32,6 +32,57 @@ fn generated<M: Model<N>, const N: usize>(c: &mut Criterion, group: &str, model:
                 black_box(&qdd),
             )
         })
+    });
+    g.finish();
+}
+
+/// The generated regressor Y(q, q̇, q̈) beside the fused τ of the same run, so that their
+/// ratio is measured in one process.
+fn generated_regressor<M: LinearModel<N, P>, const N: usize, const P: usize>(
+    c: &mut Criterion,
+    group: &str,
+    model: M,
+) {
+    let (q, qd, qdd) = state(N);
+    let q = SVector::<f64, N>::from_column_slice(&q);
+    let qd = SVector::<f64, N>::from_column_slice(&qd);
+    let qdd = SVector::<f64, N>::from_column_slice(&qdd);
+    let theta = model.theta();
+    let mut g = c.benchmark_group(group);
+    g.bench_function("generated/Y", |b| {
+        b.iter(|| model.regressor(black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.bench_function("generated/Phi", |b| {
+        b.iter(|| {
+            model.phi(
+                black_box(&q),
+                black_box(&qdd),
+                black_box(&qd),
+                black_box(&qd),
+            )
+        })
+    });
+    g.bench_function("generated/tau_theta", |b| {
+        b.iter(|| {
+            model.tau_theta(
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qd),
+                black_box(&qdd),
+                black_box(&theta),
+            )
+        })
+    });
+    g.finish();
+}
+
+/// The numeric regressor: the reference RNEA once per standard parameter.
+fn reference_regressor(c: &mut Criterion, group: &str, file: &str) {
+    let tree = eldyn_codegen::tree::load_description(description(file)).expect("bundled");
+    let (q, qd, qdd) = state(tree.dof());
+    let mut g = c.benchmark_group(group);
+    g.bench_function("reference/Y", |b| {
+        b.iter(|| reference::regressor(&tree, black_box(&q), black_box(&qd), black_box(&qdd)))
     });
     g.finish();
 }
@@ -75,9 +126,13 @@ fn interpreter(c: &mut Criterion, group: &str, file: &str) {
 
 fn trees(c: &mut Criterion) {
     generated(c, "panda", eldyn_robots::panda::Panda);
+    generated_regressor(c, "panda", eldyn_robots::panda::Panda);
     tree_reference(c, "panda", "panda.urdf");
+    reference_regressor(c, "panda", "panda.urdf");
     generated(c, "ur5", eldyn_robots::ur5::Ur5);
+    generated_regressor(c, "ur5", eldyn_robots::ur5::Ur5);
     tree_reference(c, "ur5", "ur5.urdf");
+    reference_regressor(c, "ur5", "ur5.urdf");
     generated(c, "puma560", eldyn_robots::puma560::Puma560);
     tree_reference(c, "puma560", "puma560.dh.toml");
     generated(c, "gripper_arm", eldyn_robots::gripper_arm::GripperArm);
@@ -86,6 +141,7 @@ fn trees(c: &mut Criterion) {
 
 fn lagrangian(c: &mut Criterion) {
     generated(c, "pelican", eldyn_robots::pelican::Pelican);
+    generated_regressor(c, "pelican", eldyn_robots::pelican::Pelican);
     interpreter(c, "pelican", "pelican.toml");
     generated(c, "boom_crane", eldyn_robots::boom_crane::BoomCrane);
     interpreter(c, "boom_crane", "boom_crane.toml");

@@ -731,7 +731,13 @@ fn citedi_plant_for_any_theta() {
 #[test]
 fn tree_regressors_agree_with_the_reference_rnea() {
     const SUFFIX: [&str; 10] = ["xx", "xy", "xz", "yy", "yz", "zz", "mx", "my", "mz", "m"];
-    for file in ["pelican.urdf", "puma560.dh.toml", "ur5.urdf", "panda.urdf", "gripper_arm.urdf"] {
+    for file in [
+        "pelican.urdf",
+        "puma560.dh.toml",
+        "ur5.urdf",
+        "panda.urdf",
+        "gripper_arm.urdf",
+    ] {
         let tree = eldyn_codegen::tree::load_description(eldyn_tests::description(file)).unwrap();
         let sym = Symbolic::load(file);
         let linear = sym.dynamics.linear.as_ref().unwrap();
@@ -768,7 +774,11 @@ fn tree_regressors_agree_with_the_reference_rnea() {
                 let Some(col) = *col else { continue };
                 for k in 0..n {
                     let (a, b) = (vals[k * p + s], reference[(k, col)]);
-                    assert!((a - b).abs() <= 1e-10 * scale, "{file}: Y[{k}][{}] {a} vs {b}", linear.forms.standard[s].name);
+                    assert!(
+                        (a - b).abs() <= 1e-10 * scale,
+                        "{file}: Y[{k}][{}] {a} vs {b}",
+                        linear.forms.standard[s].name
+                    );
                 }
             }
         }

@@ -89,7 +89,13 @@ pub fn rnea(
 }
 
 /// The RNEA over given body models.
-fn rnea_with(models: &[BodyModel], gravity: [f64; 3], q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+fn rnea_with(
+    models: &[BodyModel],
+    gravity: [f64; 3],
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Vec<f64> {
     let n = models.len();
     let g = Vector3::from(gravity);
     // The base accelerates upwards at −g instead of applying gravity to every body.

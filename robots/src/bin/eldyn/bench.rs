@@ -119,6 +119,52 @@ fn reference(source: &str, n: usize) -> Result<([f64; 4], &'static str), CliErro
     }
 }
 
+/// The generated Y(q, q̇, q̈) through its object-safe handle, and the numeric regressor:
+/// the reference RNEA once per standard parameter for trees, the interpreter of Y's
+/// columns otherwise.
+fn regressor(
+    lin: &'static dyn eldyn_runtime::DynLinear,
+    source: &str,
+) -> Result<(f64, f64), CliError> {
+    let (n, p) = (lin.dof(), lin.parameter_count());
+    let (q, qd, qdd) = state(n);
+    let mut out = vec![0.0; n * p];
+    let generated = time_ns(|| {
+        let _ = lin.regressor(black_box(&q), black_box(&qd), black_box(&qdd), &mut out);
+        black_box(&out);
+    });
+    let file = source.trim_start_matches("robots/descriptions/");
+    let path: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("descriptions")
+        .join(file);
+    let reference = if file.ends_with(".urdf") || file.ends_with(".dh.toml") {
+        let tree = eldyn_codegen::tree::load_description(&path)?;
+        time_ns(|| {
+            let _ = black_box(eldyn_codegen::reference::regressor(
+                &tree,
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+            ));
+        })
+    } else {
+        let mut model = eldyn_codegen::load(&path, source)?;
+        let d = model.dynamics();
+        let lin = d.linear.map_err(CliError)?;
+        let mut vars = model.assignment(&q, &qd);
+        for k in 0..n {
+            vars[lin.qdd[k].index()] = qdd[k];
+            vars[lin.sgn[k].index()] = eldyn_runtime::math::signum0(qd[k]);
+        }
+        let outs: Vec<_> = lin.columns(&lin.forms.y).into_iter().flatten().collect();
+        let mut ev = Evaluator::new(&model.graph, &outs);
+        time_ns(|| {
+            black_box(ev.eval(&model.graph, black_box(&vars)));
+        })
+    };
+    Ok((generated, reference))
+}
+
 /// `eldyn bench <robot> [--json]`.
 pub fn bench(args: &Args) -> Result<(), CliError> {
     let target = args.one_positional("robot name")?;
@@ -136,9 +182,16 @@ pub fn bench(args: &Args) -> Result<(), CliError> {
     let gen = eldyn_robots::with_model!(module, generated())
         .ok_or_else(|| CliError(format!("no typed model for `{module}`")))?;
     let (reference, kind) = reference(eldyn_robots::SOURCES[index], handle.dof())?;
-    let keys = ["M", "C", "g", "tau"];
+    let mut keys = vec!["M", "C", "g", "tau"];
+    let (mut gen, mut reference) = (gen.to_vec(), reference.to_vec());
+    if let Some(lin) = eldyn_robots::LINEAR_MODELS[index] {
+        let (g, r) = regressor(lin, eldyn_robots::SOURCES[index])?;
+        keys.push("regressor");
+        gen.push(g);
+        reference.push(r);
+    }
     if args.flag("json") {
-        let obj = |v: &[f64; 4]| {
+        let obj = |v: &[f64]| {
             let mut m = serde_json::Map::new();
             for (k, x) in keys.iter().zip(v) {
                 m.insert(k.to_string(), json!(x));
@@ -159,12 +212,12 @@ pub fn bench(args: &Args) -> Result<(), CliError> {
             handle.dof()
         );
         println!(
-            "{:>6} {:>12} {:>12} {:>8}",
+            "{:>9} {:>12} {:>12} {:>8}",
             "", "generated", "reference", "ratio"
         );
         for (i, k) in keys.iter().enumerate() {
             println!(
-                "{k:>6} {:>12.1} {:>12.1} {:>7.1}x",
+                "{k:>9} {:>12.1} {:>12.1} {:>7.1}x",
                 gen[i],
                 reference[i],
                 reference[i] / gen[i]
