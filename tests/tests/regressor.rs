@@ -647,7 +647,7 @@ fn citedi_regressor_is_the_papers() {
     for (p, t) in params.iter().zip(th) {
         assert_eq!(p.value, t);
     }
-    assert!(!<c::Citedi as Model<2>>::SYMMETRIC_MASS);
+    const { assert!(!<c::Citedi as Model<2>>::SYMMETRIC_MASS) };
     let mut rng = Rng::new(2);
     for _ in 0..300 {
         let (q, qd, qdd) = (

@@ -108,7 +108,7 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
 
     let mut graph = Graph::new();
     let mut symbols: BTreeMap<String, NodeId> = BTreeMap::new();
-    for (pname, _) in &spec.parameters {
+    for pname in spec.parameters.keys() {
         let key = format!("parameters.{}", pname.get_ref());
         let n = pname.get_ref();
         if !is_identifier(n) || RESERVED.contains(&n.as_str()) {
@@ -120,7 +120,7 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
         }
     }
     let values = parameter_values(file, source, &spec.parameters)?;
-    for (pname, _) in &spec.parameters {
+    for pname in spec.parameters.keys() {
         let n = pname.get_ref();
         let (_, node) = graph.add_var(n, VarKind::Parameter, Some(values[n]));
         symbols.insert(n.clone(), node);

@@ -251,16 +251,16 @@ impl Model {
         // τ(q, q̇, q̇, q̈) + f(q̇): the fused form with v = q̇ and a = q̈.
         let friction = self.friction_nodes(sgn);
         let mut y_out = Vec::with_capacity(n);
-        for k in 0..n {
+        for (k, &fk) in friction.iter().enumerate() {
             let mut terms = Vec::with_capacity(2 * n + 2);
-            for j in 0..n {
-                let a = self.graph.var_node(qdd[j]);
-                let v = self.graph.var_node(self.qd[j]);
+            for (j, (&qddj, &qdj)) in qdd.iter().zip(&self.qd).enumerate() {
+                let a = self.graph.var_node(qddj);
+                let v = self.graph.var_node(qdj);
                 terms.push(self.graph.mul(self.mass[k * n + j], a));
                 terms.push(self.graph.mul(d.coriolis[k * n + j], v));
             }
             terms.push(d.gravity[k]);
-            terms.push(friction[k]);
+            terms.push(fk);
             y_out.push(self.graph.sum(terms));
         }
         // With the default set, parameters the dynamics is not polynomial in are known.
@@ -368,8 +368,8 @@ impl Expander {
 
     fn expand_all(&mut self, g: &mut Graph, roots: &[NodeId]) -> Result<Vec<Poly>, NotPolynomial> {
         let seen = g.reachable(roots);
-        for i in 0..seen.len() {
-            if !seen[i] || self.memo.contains_key(&NodeId(i as u32)) {
+        for (i, &reached) in seen.iter().enumerate() {
+            if !reached || self.memo.contains_key(&NodeId(i as u32)) {
                 continue;
             }
             let id = NodeId(i as u32);
@@ -613,7 +613,7 @@ fn reduce(
     }
     let mut ev = Evaluator::new(&model.graph, &outputs);
     let mut w = nalgebra::DMatrix::<f64>::zeros(rows, p);
-    let mut rng = SplitMix::new(0x5eed_0f_e1d7);
+    let mut rng = SplitMix::new(0x005e_ed0f_e1d7);
     for s in 0..samples {
         let vars = random_assignment(model, &mut rng);
         let vals = ev.eval(&model.graph, &vars);
@@ -636,12 +636,12 @@ fn reduce(
     let mut kept = Vec::new();
     let mut dropped = Vec::new();
     let (mut min_kept, mut max_dropped) = (f64::INFINITY, 0.0f64);
-    for j in 0..p {
-        if norms[j] <= 1e-14 * scale.max(1e-300) {
+    for (j, &norm) in norms.iter().enumerate() {
+        if norm <= 1e-14 * scale.max(1e-300) {
             dropped.push(j);
             continue;
         }
-        let mut r = w.column(j) / norms[j];
+        let mut r = w.column(j) / norm;
         for _ in 0..2 {
             for b in &basis {
                 let c = b.dot(&r);

@@ -57,13 +57,13 @@ impl SpatialTree {
     fn carried_axes(&self, g: &mut Graph) -> Vec<Vec<Option<Sv>>> {
         let n = self.parent.len();
         let one = g.one();
-        let mut xi = vec![vec![None; n]; n];
-        for k in 0..n {
-            xi[k][k] = Some(Sv::joint(g, &self.axis[k], self.prismatic[k], one));
+        let mut xi: Vec<Vec<Option<Sv>>> = vec![vec![None; n]; n];
+        for (k, row) in xi.iter_mut().enumerate() {
+            row[k] = Some(Sv::joint(g, &self.axis[k], self.prismatic[k], one));
             for j in k + 1..n {
                 if let Some(p) = self.parent[j] {
-                    if let Some(x) = xi[k][p] {
-                        xi[k][j] = Some(self.pose[j].motion_to_body(g, &x));
+                    if let Some(x) = row[p] {
+                        row[j] = Some(self.pose[j].motion_to_body(g, &x));
                     }
                 }
             }

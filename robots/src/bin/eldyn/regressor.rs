@@ -50,7 +50,10 @@ pub fn regressor(args: &Args) -> Result<(), CliError> {
     print_report(&r, args)
 }
 
-fn state(args: &Args, n: usize) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), CliError> {
+/// q, q̇ and q̈ as given on the command line.
+type StateArgs = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+fn state(args: &Args, n: usize) -> Result<StateArgs, CliError> {
     let get = |name: &str| -> Result<Vec<f64>, CliError> {
         Ok(args.vector(name, n)?.unwrap_or_else(|| vec![0.0; n]))
     };
