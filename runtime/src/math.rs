@@ -37,3 +37,37 @@ pub fn tanh(x: f64) -> f64 {
 pub fn abs(x: f64) -> f64 {
     libm::fabs(x)
 }
+
+/// Sign of `x` with sign(0) = 0: `1.0` for positive `x`, `-1.0` for negative `x`, `0.0`
+/// for `0.0` and `-0.0`, and NaN for NaN.
+///
+/// This is the sign of Coulomb friction, f = f_c·sign(q̇): a joint at rest feels none.
+/// (`f64::signum` is not suitable: it gives ±1 at ±0 and needs `std`.)
+#[inline]
+pub fn signum0(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        // 0.0, -0.0 and NaN: x - x is 0 for zeros (of either sign, +0) and NaN for NaN.
+        x - x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::signum0;
+
+    #[test]
+    fn signum0_is_the_sign_with_zero_at_zero() {
+        assert_eq!(signum0(2.5), 1.0);
+        assert_eq!(signum0(f64::MIN_POSITIVE), 1.0);
+        assert_eq!(signum0(f64::INFINITY), 1.0);
+        assert_eq!(signum0(-1e-300), -1.0);
+        assert_eq!(signum0(f64::NEG_INFINITY), -1.0);
+        assert_eq!(signum0(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(signum0(-0.0).to_bits(), 0.0f64.to_bits());
+        assert!(signum0(f64::NAN).is_nan());
+    }
+}
