@@ -3,6 +3,12 @@
 //! Grammar: sums and differences of products and quotients of powers (`^` or `**` with an
 //! integer exponent) of unary-signed atoms: numbers, symbols, parenthesised expressions and
 //! calls `sin(x)`, `cos(x)`, `tan(x)`, `sqrt(x)`. The constant `pi` is predefined.
+//!
+//! The parser is recursive descent, so its recursion is bounded: parentheses, calls and
+//! unary signs may nest at most [`MAX_NESTING`] deep, and an expression may have at most
+//! [`MAX_TOKENS`] tokens. Deeper or longer input is an error at the offending token, never
+//! a stack overflow. Sums and products are collected in one pass and normalised once, so
+//! parsing takes time proportional to the number of terms.
 
 use crate::expr::{Graph, NodeId};
 use std::collections::BTreeMap;
@@ -16,6 +22,12 @@ pub struct ExprError {
     pub message: String,
 }
 
+/// How deep parentheses, function calls and unary signs may nest in one expression.
+pub const MAX_NESTING: usize = 256;
+
+/// The most tokens (numbers, names, operators, parentheses) one expression may have.
+pub const MAX_TOKENS: usize = 100_000;
+
 #[derive(Clone, Debug, PartialEq)]
 enum Tok {
     Num(f64),
@@ -25,6 +37,35 @@ enum Tok {
     LParen,
     RParen,
     End,
+}
+
+/// Refuses token lists nested deeper than [`MAX_NESTING`] parentheses or longer than
+/// [`MAX_TOKENS`], before any parsing (nesting first: it is the more specific error).
+fn check_size(toks: &[(Tok, std::ops::Range<usize>)]) -> Result<(), ExprError> {
+    let mut depth = 0usize;
+    for (t, span) in toks {
+        match t {
+            Tok::LParen => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Err(ExprError {
+                        span: span.clone(),
+                        message: format!("expression nested deeper than {MAX_NESTING} levels (parentheses, calls and signs)"),
+                    });
+                }
+            }
+            Tok::RParen => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    // The end marker is not a token of the text.
+    if toks.len() > MAX_TOKENS + 1 {
+        return Err(ExprError {
+            span: toks[MAX_TOKENS].1.clone(),
+            message: format!("expression longer than {MAX_TOKENS} tokens"),
+        });
+    }
+    Ok(())
 }
 
 fn lex(text: &str) -> Result<Vec<(Tok, std::ops::Range<usize>)>, ExprError> {
@@ -101,9 +142,11 @@ pub fn parse_expr(
     symbols: &BTreeMap<String, NodeId>,
 ) -> Result<NodeId, ExprError> {
     let toks = lex(text)?;
+    check_size(&toks)?;
     let mut p = Parser {
         toks,
         pos: 0,
+        depth: 0,
         graph,
         symbols,
     };
@@ -118,6 +161,8 @@ pub fn parse_expr(
 struct Parser<'a> {
     toks: Vec<(Tok, std::ops::Range<usize>)>,
     pos: usize,
+    /// Current nesting of parentheses, calls and unary signs.
+    depth: usize,
     graph: &'a mut Graph,
     symbols: &'a BTreeMap<String, NodeId>,
 }
@@ -143,54 +188,82 @@ impl Parser<'_> {
         t
     }
 
+    /// Enters one level of nesting at the current token; errors past [`MAX_NESTING`].
+    fn enter(&mut self) -> Result<(), ExprError> {
+        self.depth += 1;
+        if self.depth > MAX_NESTING {
+            return Err(self.error(&format!(
+                "expression nested deeper than {MAX_NESTING} levels (parentheses, calls and signs)"
+            )));
+        }
+        Ok(())
+    }
+
+    fn leave(&mut self) {
+        self.depth -= 1;
+    }
+
     fn sum(&mut self) -> Result<NodeId, ExprError> {
-        let mut acc = self.product()?;
+        let first = self.product()?;
+        let mut terms = vec![(first, 1.0)];
         loop {
             match self.peek() {
                 Tok::Op('+') => {
                     self.bump();
-                    let r = self.product()?;
-                    acc = self.graph.add(acc, r);
+                    terms.push((self.product()?, 1.0));
                 }
                 Tok::Op('-') => {
                     self.bump();
-                    let r = self.product()?;
-                    acc = self.graph.sub(acc, r);
+                    terms.push((self.product()?, -1.0));
                 }
-                _ => return Ok(acc),
+                _ => break,
             }
         }
+        Ok(if terms.len() == 1 {
+            first
+        } else {
+            self.graph.sum_scaled(0.0, &terms)
+        })
     }
 
     fn product(&mut self) -> Result<NodeId, ExprError> {
-        let mut acc = self.unary()?;
+        let first = self.unary()?;
+        let mut factors = vec![(first, 1)];
         loop {
             match self.peek() {
                 Tok::Op('*') => {
                     self.bump();
-                    let r = self.unary()?;
-                    acc = self.graph.mul(acc, r);
+                    factors.push((self.unary()?, 1));
                 }
                 Tok::Op('/') => {
                     self.bump();
-                    let r = self.unary()?;
-                    acc = self.graph.div(acc, r);
+                    factors.push((self.unary()?, -1));
                 }
-                _ => return Ok(acc),
+                _ => break,
             }
         }
+        Ok(if factors.len() == 1 {
+            first
+        } else {
+            self.graph.product_of_powers(1.0, factors)
+        })
     }
 
     fn unary(&mut self) -> Result<NodeId, ExprError> {
         match self.peek() {
             Tok::Op('-') => {
+                self.enter()?;
                 self.bump();
                 let e = self.unary()?;
+                self.leave();
                 Ok(self.graph.neg(e))
             }
             Tok::Op('+') => {
+                self.enter()?;
                 self.bump();
-                self.unary()
+                let e = self.unary()?;
+                self.leave();
+                Ok(e)
             }
             _ => self.power(),
         }
@@ -232,6 +305,20 @@ impl Parser<'_> {
     }
 
     fn atom(&mut self) -> Result<NodeId, ExprError> {
+        // Only parentheses and calls recurse; the level is left on success (an error ends
+        // the parse anyway).
+        let nests = matches!(self.peek(), Tok::LParen | Tok::Ident(_));
+        if nests {
+            self.enter()?;
+        }
+        let e = self.atom_inner()?;
+        if nests {
+            self.leave();
+        }
+        Ok(e)
+    }
+
+    fn atom_inner(&mut self) -> Result<NodeId, ExprError> {
         let (tok, span) = self.bump();
         match tok {
             Tok::Num(v) => Ok(self.graph.constant(v)),
