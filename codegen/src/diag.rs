@@ -2,6 +2,13 @@
 
 use std::fmt;
 
+/// How many characters of a long source line a snippet shows on each side of the marked
+/// region.
+const SNIPPET_CONTEXT: usize = 60;
+
+/// The longest message a diagnostic keeps, in characters.
+pub const MAX_MESSAGE_CHARS: usize = 400;
+
 /// An error in a description file, located as precisely as the input allows.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Diagnostic {
@@ -15,19 +22,28 @@ pub struct Diagnostic {
     pub key: Option<String>,
     /// What is wrong.
     pub message: String,
-    /// The offending source line and the width of the marked region.
-    snippet: Option<Box<(String, usize)>>,
+    /// The shown part of the offending source line, the marker's offset into it and the
+    /// width of the marked region, in characters.
+    snippet: Option<Box<(String, usize, usize)>>,
 }
 
 impl Diagnostic {
     /// A diagnostic about the whole file.
+    ///
+    /// A message longer than [`MAX_MESSAGE_CHARS`] (a parser may quote a whole value) is
+    /// cut there and ends in `…`.
     pub fn new(file: &str, message: impl Into<String>) -> Diagnostic {
+        let mut message = message.into();
+        if let Some((cut, _)) = message.char_indices().nth(MAX_MESSAGE_CHARS) {
+            message.truncate(cut);
+            message.push('…');
+        }
         Diagnostic {
             file: file.to_string(),
             line: None,
             column: None,
             key: None,
-            message: message.into(),
+            message,
             snippet: None,
         }
     }
@@ -60,12 +76,25 @@ impl Diagnostic {
         let width = source[start..end.min(line_end)].chars().count().max(1);
         self.line = Some(line);
         self.column = Some(column);
-        self.snippet = Some(Box::new((
-            source[line_start..line_end]
-                .trim_end_matches('\r')
-                .to_string(),
-            width,
-        )));
+        // Long lines (a generated expression can be one line of megabytes) are shown as a
+        // window of the line around the marked region.
+        let text = source[line_start..line_end].trim_end_matches('\r');
+        let before: Vec<char> = text[..start - line_start].chars().collect();
+        let skip = before.len().saturating_sub(SNIPPET_CONTEXT);
+        let mut shown: String = if skip > 0 {
+            "…".to_string()
+        } else {
+            String::new()
+        };
+        shown.extend(&before[skip..]);
+        let pad = shown.chars().count();
+        let width = width.min(SNIPPET_CONTEXT);
+        let mut rest = text[start - line_start..].chars();
+        shown.extend(rest.by_ref().take(width + SNIPPET_CONTEXT));
+        if rest.next().is_some() {
+            shown.push('…');
+        }
+        self.snippet = Some(Box::new((shown, pad, width)));
         self
     }
 
@@ -86,17 +115,14 @@ impl fmt::Display for Diagnostic {
             write!(f, "`{k}`: ")?;
         }
         write!(f, "{}", self.message)?;
-        if let (Some(snippet), Some(line), Some(col)) = (&self.snippet, self.line, self.column) {
-            let (text, width) = &**snippet;
-            let gutter = line.to_string().len();
+        if let (Some(snippet), Some(line)) = (&self.snippet, self.line) {
+            let (text, pad, width) = &**snippet;
+            let gutter = " ".repeat(line.to_string().len());
             write!(
                 f,
-                "\n{:gutter$} |\n{line} | {text}\n{:gutter$} | {:pad$}{}",
-                "",
-                "",
-                "",
+                "\n{gutter} |\n{line} | {text}\n{gutter} | {}{}",
+                " ".repeat(*pad),
                 "^".repeat(*width),
-                pad = col - 1
             )?;
         }
         Ok(())
