@@ -1,7 +1,10 @@
 //! Emission of one generated module per model: named parameter constants, coordinate
 //! metadata and an implementation of `eldyn_runtime::Model` in straight-line code.
 
+mod chain;
 pub mod names;
+
+pub use chain::MAX_CHAIN;
 
 use crate::diag::Diagnostic;
 use crate::expr::{Graph, NodeId, Op, Operand, Schedule, VarId, VarKind};
@@ -119,33 +122,25 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
     for (i, op) in sched.ops.iter().enumerate() {
         let rhs = match op {
             Op::Sum { constant, terms } => {
-                let mut acc = TokenStream::new();
-                for (k, (o, coef)) in terms.iter().enumerate() {
+                let mut parts: Vec<chain::Term> = Vec::with_capacity(terms.len() + 1);
+                for (o, coef) in terms {
                     let x = operand(o, &mut uses)?;
                     let mag = coef.abs();
-                    let neg = *coef < 0.0;
                     let scaled = if mag == 1.0 {
                         x
                     } else {
                         let l = lit(mag, &format!("a coefficient in {what}"))?;
                         quote!(#l * #x)
                     };
-                    acc = match (k == 0, neg) {
-                        (true, false) => scaled,
-                        (true, true) => quote!(-#scaled),
-                        (false, false) => quote!(#acc + #scaled),
-                        (false, true) => quote!(#acc - #scaled),
-                    };
+                    parts.push((*coef < 0.0, scaled));
                 }
                 if *constant != 0.0 {
                     let l = lit(constant.abs(), &format!("a constant in {what}"))?;
-                    acc = if *constant < 0.0 {
-                        quote!(#acc - #l)
-                    } else {
-                        quote!(#acc + #l)
-                    };
+                    parts.push((*constant < 0.0, l));
                 }
-                acc
+                let (prefix, rhs) = chain::sum(&format_ident!("t{}", i), &parts);
+                stmts.extend(prefix);
+                rhs
             }
             Op::Product { num, den } => {
                 let factors = |fs: &[(Operand, u32)],
@@ -162,22 +157,9 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 };
                 let n = factors(num, &mut uses)?;
                 let d = factors(den, &mut uses)?;
-                let n = if n.is_empty() {
-                    quote!(1.0)
-                } else {
-                    join_mul(&n)
-                };
-                match d.len() {
-                    0 => n,
-                    1 => {
-                        let d0 = &d[0];
-                        quote!(#n / #d0)
-                    }
-                    _ => {
-                        let d = join_mul(&d);
-                        quote!(#n / (#d))
-                    }
-                }
+                let (prefix, rhs) = chain::product(&format_ident!("t{}", i), &n, &d);
+                stmts.extend(prefix);
+                rhs
             }
             Op::Sin(o) => {
                 uses_sin = true;
@@ -228,16 +210,6 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
         uses_sqrt,
         ops: sched.ops.len(),
     })
-}
-
-/// `a * b * …`.
-fn join_mul(factors: &[TokenStream]) -> TokenStream {
-    let mut it = factors.iter();
-    let mut acc = it.next().cloned().unwrap_or_else(|| quote!(1.0));
-    for f in it {
-        acc = quote!(#acc * #f);
-    }
-    acc
 }
 
 /// Which function arguments a body reads, and the `let` bindings that unpack them.
