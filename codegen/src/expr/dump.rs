@@ -4,18 +4,34 @@
 use super::{Graph, Node, NodeId, Op, Operand, Schedule};
 use std::fmt::Write;
 
+/// Pending output of [`Graph::infix`]: literal text, or a node in a precedence context.
+enum Infix {
+    Text(String),
+    Node(NodeId, u8),
+}
+
 impl Graph {
     /// Infix text of an expression, e.g. `m2*l1*lc2*cos(q2) + I2`.
     ///
     /// Shared sub-expressions are written out each time; use [`Graph::dump`] for large ones.
+    /// The text is produced with an explicit work stack, so deep expressions cannot
+    /// overflow the call stack.
     pub fn infix(&self, e: NodeId) -> String {
-        let mut s = String::new();
-        self.write_infix(e, &mut s, 0);
-        s
+        let mut out = String::new();
+        // `prec`: 0 = sum context, 1 = product factor, 2 = power base.
+        let mut work = vec![Infix::Node(e, 0)];
+        while let Some(item) = work.pop() {
+            match item {
+                Infix::Text(t) => out.push_str(&t),
+                Infix::Node(e, prec) => self.infix_step(e, prec, &mut out, &mut work),
+            }
+        }
+        out
     }
 
-    /// `prec`: 0 = sum context, 1 = product factor, 2 = power base.
-    fn write_infix(&self, e: NodeId, out: &mut String, prec: u8) {
+    /// Writes what of `e` precedes its first operand and pushes the rest (in reverse).
+    fn infix_step(&self, e: NodeId, prec: u8, out: &mut String, work: &mut Vec<Infix>) {
+        let mut items: Vec<Infix> = Vec::new();
         match self.node(e) {
             Node::Const(c) => {
                 let v = c.get();
@@ -31,35 +47,36 @@ impl Graph {
                 if paren {
                     out.push('(');
                 }
-                let mut first = true;
-                for &(t, k) in ts.iter() {
+                for (i, &(t, k)) in ts.iter().enumerate() {
                     let k = k.get();
-                    if first {
+                    let lead = if i == 0 {
                         if k == -1.0 {
-                            out.push('-');
+                            "-".to_string()
                         } else if k != 1.0 {
-                            let _ = write!(out, "{k:?}*");
+                            format!("{k:?}*")
+                        } else {
+                            String::new()
                         }
                     } else if k == 1.0 {
-                        out.push_str(" + ");
+                        " + ".to_string()
                     } else if k == -1.0 {
-                        out.push_str(" - ");
+                        " - ".to_string()
                     } else if k < 0.0 {
-                        let _ = write!(out, " - {:?}*", -k);
+                        format!(" - {:?}*", -k)
                     } else {
-                        let _ = write!(out, " + {k:?}*");
-                    }
-                    self.write_infix(t, out, 1);
-                    first = false;
+                        format!(" + {k:?}*")
+                    };
+                    items.push(Infix::Text(lead));
+                    items.push(Infix::Node(t, 1));
                 }
                 let c = c.get();
                 if c > 0.0 {
-                    let _ = write!(out, " + {c:?}");
+                    items.push(Infix::Text(format!(" + {c:?}")));
                 } else if c < 0.0 {
-                    let _ = write!(out, " - {:?}", -c);
+                    items.push(Infix::Text(format!(" - {:?}", -c)));
                 }
                 if paren {
-                    out.push(')');
+                    items.push(Infix::Text(")".into()));
                 }
             }
             Node::Mul(fs) => {
@@ -68,30 +85,31 @@ impl Graph {
                 }
                 for (i, &(b, p)) in fs.iter().enumerate() {
                     if i > 0 {
-                        out.push('*');
+                        items.push(Infix::Text("*".into()));
                     }
                     if p == 1 {
-                        self.write_infix(b, out, 1);
+                        items.push(Infix::Node(b, 1));
                     } else {
-                        self.write_infix(b, out, 2);
-                        let _ = write!(out, "^{p}");
+                        items.push(Infix::Node(b, 2));
+                        items.push(Infix::Text(format!("^{p}")));
                     }
                 }
                 if prec > 1 {
-                    out.push(')');
+                    items.push(Infix::Text(")".into()));
                 }
             }
-            Node::Sin(a) => self.call("sin", *a, out),
-            Node::Cos(a) => self.call("cos", *a, out),
-            Node::Sqrt(a) => self.call("sqrt", *a, out),
+            Node::Sin(a) | Node::Cos(a) | Node::Sqrt(a) => {
+                let f = match self.node(e) {
+                    Node::Sin(_) => "sin(",
+                    Node::Cos(_) => "cos(",
+                    _ => "sqrt(",
+                };
+                out.push_str(f);
+                items.push(Infix::Node(*a, 0));
+                items.push(Infix::Text(")".into()));
+            }
         }
-    }
-
-    fn call(&self, f: &str, a: NodeId, out: &mut String) {
-        out.push_str(f);
-        out.push('(');
-        self.write_infix(a, out, 0);
-        out.push(')');
+        work.extend(items.into_iter().rev());
     }
 
     /// SSA listing of the schedule of `outputs`, one line per temporary, then the outputs

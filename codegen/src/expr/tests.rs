@@ -144,3 +144,29 @@ fn work_limits_bound_the_trig_rule_without_changing_values() {
     }
     assert!(g.over_budget());
 }
+
+#[test]
+fn infix_writes_every_form_and_survives_deep_nesting() {
+    let (mut g, _, x, _, y) = xy();
+    let c = g.cos(x);
+    let r = g.sqrt(y);
+    let two = g.constant(2.0);
+    let x2 = g.powi(x, 2);
+    let p = g.product_of_powers(1.0, vec![(x, 1), (y, -2)]);
+    let e = g.sum_scaled(
+        -1.5,
+        &[(c, -1.0), (r, 3.0), (x2, -0.5), (p, 1.0), (two, 1.0)],
+    );
+    let text = g.infix(e);
+    for part in ["cos(x)", "3.0*sqrt(y)", "0.5*x^2", "x*y^-2", "0.5"] {
+        assert!(text.contains(part), "{part} in {text}");
+    }
+    assert!(text.starts_with('-'), "{text}");
+    // A sine nested 100 000 deep is written without recursion.
+    let mut deep = x;
+    for _ in 0..100_000 {
+        deep = g.sin(deep);
+    }
+    let text = g.infix(deep);
+    assert!(text == format!("{}x{}", "sin(".repeat(100_000), ")".repeat(100_000)));
+}
