@@ -12,6 +12,7 @@ pub mod model;
 
 pub mod cargo;
 pub mod emit;
+pub mod limits;
 pub mod multibody;
 
 // Tree frontends and numeric reference.
@@ -57,11 +58,28 @@ impl DescriptionKind {
 /// Reads the description at `path`; `display` is the path shown in diagnostics and in the
 /// generated header (e.g. relative to the workspace).
 pub fn load(path: &Path, display: &str) -> Result<Model, Diagnostic> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| Diagnostic::new(display, format!("cannot read the file: {e}")))?;
-    let source = String::from_utf8(bytes)
-        .map_err(|e| Diagnostic::new(display, format!("the file is not UTF-8 text: {e}")))?;
+    let source = read_description(path, display)?;
     load_str(&source, path, display)
+}
+
+/// The text of a description file, refused without reading when it is larger than
+/// [`limits::MAX_FILE_BYTES`].
+pub fn read_description(path: &Path, display: &str) -> Result<String, Diagnostic> {
+    use std::io::Read as _;
+    let file = std::fs::File::open(path)
+        .map_err(|e| Diagnostic::new(display, format!("cannot read the file: {e}")))?;
+    // Read one byte past the limit, so that an oversized file is refused without being
+    // read whole (its reported length may be wrong for special files).
+    let mut bytes = Vec::new();
+    file.take(limits::MAX_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Diagnostic::new(display, format!("cannot read the file: {e}")))?;
+    if bytes.len() > limits::MAX_FILE_BYTES {
+        let len = std::fs::metadata(path).map_or(bytes.len(), |m| m.len() as usize);
+        limits::check_file_size(display, len.max(bytes.len()))?;
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| Diagnostic::new(display, format!("the file is not UTF-8 text: {e}")))
 }
 
 /// Options of the generator call that override what a description says.
@@ -75,10 +93,7 @@ pub struct LoadOptions {
 
 /// Like [`load`] with options.
 pub fn load_with(path: &Path, display: &str, options: &LoadOptions) -> Result<Model, Diagnostic> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| Diagnostic::new(display, format!("cannot read the file: {e}")))?;
-    let source = String::from_utf8(bytes)
-        .map_err(|e| Diagnostic::new(display, format!("the file is not UTF-8 text: {e}")))?;
+    let source = read_description(path, display)?;
     load_str_with(&source, path, display, options)
 }
 
@@ -94,9 +109,20 @@ pub fn load_str_with(
     display: &str,
     options: &LoadOptions,
 ) -> Result<Model, Diagnostic> {
+    limits::check_file_size(display, source.len())?;
+    if matches!(
+        DescriptionKind::of(path),
+        Some(DescriptionKind::Lagrangian | DescriptionKind::Dh)
+    ) {
+        limits::check_toml_depth(display, source)?;
+    }
     let tree =
         match DescriptionKind::of(path) {
-            Some(DescriptionKind::Lagrangian) => return lagrangian::load(display, source),
+            Some(DescriptionKind::Lagrangian) => {
+                let model = lagrangian::load(display, source)?;
+                limits::check_terms(&model)?;
+                return Ok(model);
+            }
             Some(DescriptionKind::Urdf) => urdf::parse_urdf(source, display),
             Some(DescriptionKind::Dh) => dh::parse_dh(source, display),
             None => return Err(Diagnostic::new(
@@ -114,6 +140,7 @@ pub fn load_str_with(
         }
         tree.gravity = g;
     }
+    limits::check_dof(display, tree.bodies.len())?;
     Ok(multibody::tree_model(&tree, display))
 }
 

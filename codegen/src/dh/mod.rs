@@ -41,6 +41,20 @@ pub use convert::Convention;
 /// `name` key, its stem (before `.dh.toml`) names the robot.
 pub fn parse_dh(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError> {
     let parsed = file::parse(text, file)?;
+    if parsed.joint.len() > crate::limits::MAX_BODIES {
+        let at = parsed.joint[crate::limits::MAX_BODIES].span().start;
+        return Err(FrontendError::new(
+            file,
+            crate::frontend_error::line_col(text, at),
+            "",
+            "joint",
+            format!(
+                "{} joints, more than the limit of {}",
+                parsed.joint.len(),
+                crate::limits::MAX_BODIES
+            ),
+        ));
+    }
     convert::to_tree(text, file, &parsed)
 }
 

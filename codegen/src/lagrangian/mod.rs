@@ -24,7 +24,7 @@
 
 mod expr_parse;
 
-pub use expr_parse::{parse_expr, ExprError};
+pub use expr_parse::{parse_expr, ExprError, MAX_NESTING, MAX_TOKENS};
 
 use crate::diag::Diagnostic;
 use crate::expr::{Graph, NodeId, VarKind};
@@ -123,6 +123,8 @@ pub fn load(file: &str, source: &str) -> Result<Model, Diagnostic> {
         )
         .with_key("coordinates"));
     }
+    crate::limits::check_dof(file, spec.coordinates.len())
+        .map_err(|d| d.with_key("coordinates"))?;
     let mut coords = Vec::new();
     let mut coord_index: BTreeMap<String, usize> = BTreeMap::new();
     for (i, c) in spec.coordinates.iter().enumerate() {

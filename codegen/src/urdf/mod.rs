@@ -34,8 +34,34 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
             format!("malformed XML: {e}"),
         )
     })?;
+    // urdf-rs (serde-xml-rs) recurses once per element level: refuse deep documents first.
+    if let Some(at) = crate::limits::xml_too_deep(text, crate::limits::MAX_XML_DEPTH) {
+        let pos = doc.text_pos_at(at);
+        return Err(FrontendError::new(
+            file,
+            (pos.row, pos.col),
+            "",
+            "",
+            format!(
+                "XML elements nested deeper than {} levels",
+                crate::limits::MAX_XML_DEPTH
+            ),
+        ));
+    }
     let src = source::Source::new(file, &doc);
     let index = raw::scan(&src)?;
+    let bodies = index.links.len().max(index.joints.len());
+    if bodies > crate::limits::MAX_BODIES {
+        return Err(src.error(
+            index.robot,
+            &index.robot_element(),
+            "",
+            format!(
+                "{bodies} links or joints, more than the limit of {}",
+                crate::limits::MAX_BODIES
+            ),
+        ));
+    }
     let robot = urdf_rs::read_from_string(text).map_err(|e| {
         src.error(
             index.robot,
