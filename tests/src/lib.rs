@@ -63,6 +63,35 @@ impl Symbolic {
         Symbolic { model, dynamics }
     }
 
+    /// Loads a description of `tests/fixtures/generated/`, shown as
+    /// `tests/fixtures/generated/<file>` (as the build script shows it).
+    pub fn load_fixture(file: &str) -> Symbolic {
+        let display = format!("tests/fixtures/generated/{file}");
+        let mut model = eldyn_codegen::load(&workspace().join(&display), &display)
+            .unwrap_or_else(|d| panic!("{d}"));
+        let dynamics = model.dynamics();
+        Symbolic { model, dynamics }
+    }
+
+    /// Friction f(q̇) = viscous·q̇ + coulomb·sign(q̇) of the description, sign(0) = 0.
+    pub fn friction(&self, qd: &[f64]) -> Vec<f64> {
+        self.model
+            .coordinates
+            .iter()
+            .zip(qd)
+            .map(|(c, &v)| {
+                let sign = if v > 0.0 {
+                    1.0
+                } else if v < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                };
+                c.viscous * v + c.coulomb * sign
+            })
+            .collect()
+    }
+
     /// Number of coordinates.
     pub fn n(&self) -> usize {
         self.model.dof()
