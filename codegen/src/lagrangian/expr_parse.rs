@@ -42,21 +42,33 @@ enum Tok {
 /// Refuses token lists nested deeper than [`MAX_NESTING`] parentheses or longer than
 /// [`MAX_TOKENS`], before any parsing (nesting first: it is the more specific error).
 fn check_size(toks: &[(Tok, std::ops::Range<usize>)]) -> Result<(), ExprError> {
-    let mut depth = 0usize;
+    // Parentheses open, plus the run of unary signs before the current operand: never more
+    // than the parser's own depth count, so this refuses nothing the parser would accept.
+    let (mut depth, mut signs) = (0usize, 0usize);
+    let mut prev: Option<&Tok> = None;
     for (t, span) in toks {
         match t {
             Tok::LParen => {
                 depth += 1;
-                if depth > MAX_NESTING {
-                    return Err(ExprError {
-                        span: span.clone(),
-                        message: format!("expression nested deeper than {MAX_NESTING} levels (parentheses, calls and signs)"),
-                    });
-                }
+                signs = 0;
             }
             Tok::RParen => depth = depth.saturating_sub(1),
-            _ => {}
+            Tok::Op('+' | '-')
+                if matches!(prev, None | Some(Tok::Op(_) | Tok::Pow | Tok::LParen)) =>
+            {
+                signs += 1
+            }
+            _ => signs = 0,
         }
+        if depth + signs > MAX_NESTING {
+            return Err(ExprError {
+                span: span.clone(),
+                message: format!(
+                    "expression nested deeper than {MAX_NESTING} levels (parentheses, calls and signs)"
+                ),
+            });
+        }
+        prev = Some(t);
     }
     // The end marker is not a token of the text.
     if toks.len() > MAX_TOKENS + 1 {
