@@ -49,9 +49,10 @@ pub fn signum0(x: f64) -> f64 {
         1.0
     } else if x < 0.0 {
         -1.0
+    } else if x.is_nan() {
+        x
     } else {
-        // 0.0, -0.0 and NaN: x - x is 0 for zeros (of either sign, +0) and NaN for NaN.
-        x - x
+        0.0
     }
 }
 
