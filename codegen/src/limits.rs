@@ -17,6 +17,13 @@
 //! | [`MAX_TOKENS`] | 100 000 | tokens of one expression |
 //! | [`MAX_TERMS`] | 20 000 | operands of all expressions of a Lagrangian model |
 //! | [`crate::expr::Limits::max_nodes`] | 2 000 000 | nodes of the expression graph |
+//!
+//! Recursion is bounded by these counts: the expression parser by [`MAX_NESTING`]; urdf-rs
+//! (which recurses per XML level) and the TOML parser by the depth scans run before them;
+//! the bounds' nested Fourier sums by the number of coordinates, their derivative cache by
+//! the derivative order (at most 2). Graph traversal, differentiation, evaluation,
+//! scheduling and infix printing use explicit stacks or id order, and the emitter splits
+//! long sums and products (see [`crate::emit::MAX_CHAIN`]).
 
 use crate::diag::Diagnostic;
 
