@@ -15,6 +15,7 @@
 //! | [`MAX_BODIES`] | 512 | links of a URDF file, rows of a DH table |
 //! | [`MAX_NESTING`] | 256 | parentheses, calls and unary signs in one expression |
 //! | [`MAX_TOKENS`] | 100 000 | tokens of one expression |
+//! | [`MAX_EXPONENT`] | 256 | exponent of a factor of a product, after simplification |
 //! | [`MAX_TERMS`] | 20 000 | operands of all expressions of a Lagrangian model |
 //! | [`crate::expr::Limits::max_nodes`] | 2 000 000 | nodes of the expression graph |
 //!
@@ -27,7 +28,7 @@
 
 use crate::diag::Diagnostic;
 
-pub use crate::lagrangian::{MAX_NESTING, MAX_TOKENS};
+pub use crate::lagrangian::{MAX_EXPONENT, MAX_NESTING, MAX_TOKENS};
 
 /// The largest description file read, in bytes (the bundled ones are below 10 KB).
 pub const MAX_FILE_BYTES: usize = 1 << 20;

@@ -6,8 +6,8 @@
 //! thread's stack, so passing shows the recursion is bounded.
 
 use eldyn_codegen::limits::{
-    MAX_BODIES, MAX_DOF, MAX_FILE_BYTES, MAX_NESTING, MAX_TERMS, MAX_TOKENS, MAX_TOML_DEPTH,
-    MAX_XML_DEPTH,
+    MAX_BODIES, MAX_DOF, MAX_EXPONENT, MAX_FILE_BYTES, MAX_NESTING, MAX_TERMS, MAX_TOKENS,
+    MAX_TOML_DEPTH, MAX_XML_DEPTH,
 };
 use eldyn_tests::workspace;
 use std::path::Path;
@@ -128,6 +128,31 @@ fn deep_expressions_are_refused_at_the_nesting_limit() {
         ")".repeat(MAX_NESTING - 1)
     ));
     eldyn_codegen::load_str(&ok, Path::new("ok.toml"), "ok.toml").expect("255 levels load");
+}
+
+#[test]
+fn powers_of_powers_are_refused_past_the_exponent_limit() {
+    let limit = format!("exponent limit of {MAX_EXPONENT}");
+    for m in [
+        "1 + ((q^64)^64)^64",
+        "1 + q^64*q^64*q^64*q^64*q^64",
+        "1 + (q*(q^16)^16)",
+        "1 + ((((((((((q^2)^2)^2)^2)^2)^2)^2)^2)^2)^2)^2",
+        "1 + 1/((q^-64)^64)",
+    ] {
+        let e = refused("powers.toml", &lagrangian(m));
+        assert!(e.contains(&limit), "{m}: {e}");
+        assert!(e.starts_with("powers.toml:5:"), "{m}: {e}");
+    }
+    // At the limit: accepted, generated, and M is 1 + x/(1 + x) with x = q^256.
+    let text = lagrangian("1 + (q^16)^16/(1 + (q^16)^16)");
+    let mut model = eldyn_codegen::load_str(&text, Path::new("p.toml"), "p.toml").unwrap();
+    let x = 1.01f64.powi(256);
+    let m = model
+        .graph
+        .eval(model.mass[0], &model.assignment(&[1.01], &[0.0]));
+    assert!((m - (1.0 + x / (1.0 + x))).abs() < 1e-12, "{m}");
+    eldyn_codegen::emit_module(&mut model).unwrap();
 }
 
 #[test]

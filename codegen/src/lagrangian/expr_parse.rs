@@ -5,12 +5,12 @@
 //! calls `sin(x)`, `cos(x)`, `tan(x)`, `sqrt(x)`. The constant `pi` is predefined.
 //!
 //! The parser is recursive descent, so its recursion is bounded: parentheses, calls and
-//! unary signs may nest at most [`MAX_NESTING`] deep, and an expression may have at most
-//! [`MAX_TOKENS`] tokens. Deeper or longer input is an error at the offending token, never
+//! unary signs may nest at most [`MAX_NESTING`] deep, an expression may have at most
+//! [`MAX_TOKENS`] tokens, and no factor's exponent may grow past [`MAX_EXPONENT`]. Deeper or longer input is an error at the offending token, never
 //! a stack overflow. Sums and products are collected in one pass and normalised once, so
 //! parsing takes time proportional to the number of terms.
 
-use crate::expr::{Graph, NodeId};
+use crate::expr::{Graph, Node, NodeId};
 use std::collections::BTreeMap;
 
 /// A parse error at byte range `span` of the expression string.
@@ -24,6 +24,9 @@ pub struct ExprError {
 
 /// How deep parentheses, function calls and unary signs may nest in one expression.
 pub const MAX_NESTING: usize = 256;
+
+/// The largest exponent a factor of a product may reach after simplification.
+pub const MAX_EXPONENT: u32 = 256;
 
 /// The most tokens (numbers, names, operators, parentheses) one expression may have.
 pub const MAX_TOKENS: usize = 100_000;
@@ -239,6 +242,7 @@ impl Parser<'_> {
     }
 
     fn product(&mut self) -> Result<NodeId, ExprError> {
+        let start = self.span().start;
         let first = self.unary()?;
         let mut factors = vec![(first, 1)];
         loop {
@@ -254,11 +258,12 @@ impl Parser<'_> {
                 _ => break,
             }
         }
-        Ok(if factors.len() == 1 {
-            first
-        } else {
-            self.graph.product_of_powers(1.0, factors)
-        })
+        if factors.len() == 1 {
+            return Ok(first);
+        }
+        let span = start..self.toks[self.pos.saturating_sub(1)].1.end;
+        let p = self.graph.product_of_powers(1.0, factors);
+        self.check_exponents(p, span)
     }
 
     fn unary(&mut self) -> Result<NodeId, ExprError> {
@@ -313,7 +318,33 @@ impl Parser<'_> {
             }
             self.bump();
         }
-        Ok(self.graph.powi(base, exp))
+        let p = self.graph.powi(base, exp);
+        self.check_exponents(p, span)
+    }
+
+    /// Refuses a product in which some factor's exponent exceeds [`MAX_EXPONENT`]
+    /// (`((q^64)^64)^64` would otherwise emit q a quarter million times, and further
+    /// powers overflow the exponent).
+    fn check_exponents(
+        &self,
+        id: NodeId,
+        span: std::ops::Range<usize>,
+    ) -> Result<NodeId, ExprError> {
+        let factors = match self.graph.node(id) {
+            Node::Mul(fs) => Some(fs),
+            Node::Add(_, ts) if ts.len() == 1 => match self.graph.node(ts[0].0) {
+                Node::Mul(fs) => Some(fs),
+                _ => None,
+            },
+            _ => None,
+        };
+        if factors.is_some_and(|fs| fs.iter().any(|&(_, e)| e.unsigned_abs() > MAX_EXPONENT)) {
+            return Err(ExprError {
+                span,
+                message: format!("a power grows past the exponent limit of {MAX_EXPONENT}"),
+            });
+        }
+        Ok(id)
     }
 
     fn atom(&mut self) -> Result<NodeId, ExprError> {

@@ -24,7 +24,7 @@
 
 mod expr_parse;
 
-pub use expr_parse::{parse_expr, ExprError, MAX_NESTING, MAX_TOKENS};
+pub use expr_parse::{parse_expr, ExprError, MAX_EXPONENT, MAX_NESTING, MAX_TOKENS};
 
 use crate::diag::Diagnostic;
 use crate::expr::{Graph, NodeId, VarKind};
