@@ -42,6 +42,15 @@ fn check_identities<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>
     model: &M,
     seed: u64,
 ) {
+    check_identities_to(model, seed, 1e-12)
+}
+
+/// [`check_identities`] with relative tolerance `tol` for the identities in θ.
+fn check_identities_to<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>(
+    model: &M,
+    seed: u64,
+    tol: f64,
+) {
     let name = M::NAME;
     let theta = model.theta();
     let plant = Parametric::new(*model, theta);
@@ -61,13 +70,7 @@ fn check_identities<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>
         let ky = model.regressor_nominal(&q, &qd, &qdd);
         let tau = model.inverse_dynamics(&q, &qd, &qdd);
         let s = scale(&y, &ky).max();
-        assert_close(
-            &(y * theta + ky),
-            &tau,
-            s,
-            1e-12,
-            &format!("{name}: Yθ = τ"),
-        );
+        assert_close(&(y * theta + ky), &tau, s, tol, &format!("{name}: Yθ = τ"));
         // Φ(q, u, v, w)θ + κ = M u + C(q, w) v + g.
         let phi = model.phi(&q, &u, &v, &w);
         let kappa = model.kappa(&q, &u, &v, &w);
@@ -76,7 +79,7 @@ fn check_identities<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>
             &(phi * theta + kappa),
             &model.tau(&q, &w, &v, &u),
             s,
-            1e-12,
+            tol,
             &format!("{name}: Φθ + κ = Mu + C(q, w)v + g"),
         );
         // Symmetry in (v, w): C is the Christoffel matrix.
@@ -84,7 +87,7 @@ fn check_identities<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>
             &phi,
             &model.phi(&q, &u, &w, &v),
             phi.abs().max(),
-            1e-12,
+            tol,
             &format!("{name}: Φ(q, u, v, w) = Φ(q, u, w, v)"),
         );
         // Y = Φ(q, q̈, q̇, q̇) + Φ_f(q̇).
@@ -93,7 +96,7 @@ fn check_identities<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>
             &y,
             &yy,
             y.abs().max(),
-            1e-12,
+            tol,
             &format!("{name}: Y = Φ(q, q̈, q̇, q̇) + Φ_f"),
         );
         // Φ_g θ + g₀ = g, Φ_f θ + f₀ = f.
@@ -104,31 +107,33 @@ fn check_identities<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>
             &model.gravity_theta(&q, &theta),
             &g,
             s,
-            1e-12,
+            tol,
             &format!("{name}: g(θ)"),
         );
         assert_close(
             &model.friction_theta(&qd, &theta),
             &model.friction(&qd),
             1.0 + model.friction(&qd).abs().max(),
-            1e-12,
+            tol,
             &format!("{name}: f(θ)"),
         );
-        // The plant at the description's θ is the model.
+        // The plant at the description's θ is the model. M(θ) and C(θ) are read off
+        // Φθ − g(θ), so their rounding scales with the gravity terms too.
+        let gs = (pg.abs() * theta.abs()).max();
         let m = model.mass_matrix(&q);
         assert_close(
             &plant.mass_matrix(&q),
             &m,
-            m.abs().max(),
-            1e-11,
+            m.abs().max() + gs,
+            10.0 * tol,
             &format!("{name}: M(θ)"),
         );
         let c = model.coriolis(&q, &qd);
         assert_close(
             &plant.coriolis(&q, &qd),
             &c,
-            c.abs().max() + m.abs().max(),
-            1e-11,
+            c.abs().max() + m.abs().max() + gs,
+            10.0 * tol,
             &format!("{name}: C(θ)"),
         );
         let t = model.tau(&q, &qd, &v, &u);
@@ -136,7 +141,7 @@ fn check_identities<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>
             &plant.tau(&q, &qd, &v, &u),
             &t,
             t.abs().max(),
-            1e-11,
+            10.0 * tol,
             &format!("{name}: τ(θ)"),
         );
         let torque = random::<N>(&mut rng, 1.0);
@@ -282,6 +287,17 @@ fn fixtures_satisfy_the_identities() {
     check_identities(&g::ex14_4_motor_pendulum::HANDLE.0, 5);
     check_identities(&g::ex14_6_belt_arm::HANDLE.0, 6);
     check_identities(&g::p16_4_cartesian::HANDLE.0, 7);
+    check_identities(&g::explicit_arm::HANDLE.0, 8);
+    // Its joint origins use rpy = ±1.5708, not ±π/2: axes are parallel to within 4e-6, so
+    // a few base parameters are identifiable only through residuals of about 5e-11 and
+    // take large values (θ₂₁ ≈ 1.2e6); evaluating Yθ in floating point then loses about
+    // three more digits than on the bundled models.
+    check_identities_to(&g::xarm7_friction::HANDLE.0, 9, 1e-9);
+    check_identities(&g::exotic::HANDLE.0, 10);
+    check_identities(&g::scara::HANDLE.0, 11);
+    check_identities(&g::branched_slider::HANDLE.0, 12);
+    check_identities(&g::slider1::HANDLE.0, 13);
+    check_identities(&g::chain4::HANDLE.0, 14);
 }
 
 /// Ex. 14.7: unknown {m2, I2, lc2} gives θ = [m2, m2 lc2, m2 lc2² + I2] (here in the

@@ -3,8 +3,14 @@
 //! Grammar: sums and differences of products and quotients of powers (`^` or `**` with an
 //! integer exponent) of unary-signed atoms: numbers, symbols, parenthesised expressions and
 //! calls `sin(x)`, `cos(x)`, `tan(x)`, `sqrt(x)`. The constant `pi` is predefined.
+//!
+//! The parser is recursive descent, so its recursion is bounded: parentheses, calls and
+//! unary signs may nest at most [`MAX_NESTING`] deep, an expression may have at most
+//! [`MAX_TOKENS`] tokens, and no factor's exponent may grow past [`MAX_EXPONENT`]. Deeper or longer input is an error at the offending token, never
+//! a stack overflow. Sums and products are collected in one pass and normalised once, so
+//! parsing takes time proportional to the number of terms.
 
-use crate::expr::{Graph, NodeId};
+use crate::expr::{Graph, Node, NodeId};
 use std::collections::BTreeMap;
 
 /// A parse error at byte range `span` of the expression string.
@@ -16,6 +22,15 @@ pub struct ExprError {
     pub message: String,
 }
 
+/// How deep parentheses, function calls and unary signs may nest in one expression.
+pub const MAX_NESTING: usize = 256;
+
+/// The largest exponent a factor of a product may reach after simplification.
+pub const MAX_EXPONENT: u32 = 256;
+
+/// The most tokens (numbers, names, operators, parentheses) one expression may have.
+pub const MAX_TOKENS: usize = 100_000;
+
 #[derive(Clone, Debug, PartialEq)]
 enum Tok {
     Num(f64),
@@ -25,6 +40,47 @@ enum Tok {
     LParen,
     RParen,
     End,
+}
+
+/// Refuses token lists nested deeper than [`MAX_NESTING`] parentheses or longer than
+/// [`MAX_TOKENS`], before any parsing (nesting first: it is the more specific error).
+fn check_size(toks: &[(Tok, std::ops::Range<usize>)]) -> Result<(), ExprError> {
+    // Parentheses open, plus the run of unary signs before the current operand: never more
+    // than the parser's own depth count, so this refuses nothing the parser would accept.
+    let (mut depth, mut signs) = (0usize, 0usize);
+    let mut prev: Option<&Tok> = None;
+    for (t, span) in toks {
+        match t {
+            Tok::LParen => {
+                depth += 1;
+                signs = 0;
+            }
+            Tok::RParen => depth = depth.saturating_sub(1),
+            Tok::Op('+' | '-')
+                if matches!(prev, None | Some(Tok::Op(_) | Tok::Pow | Tok::LParen)) =>
+            {
+                signs += 1
+            }
+            _ => signs = 0,
+        }
+        if depth + signs > MAX_NESTING {
+            return Err(ExprError {
+                span: span.clone(),
+                message: format!(
+                    "expression nested deeper than {MAX_NESTING} levels (parentheses, calls and signs)"
+                ),
+            });
+        }
+        prev = Some(t);
+    }
+    // The end marker is not a token of the text.
+    if toks.len() > MAX_TOKENS + 1 {
+        return Err(ExprError {
+            span: toks[MAX_TOKENS].1.clone(),
+            message: format!("expression longer than {MAX_TOKENS} tokens"),
+        });
+    }
+    Ok(())
 }
 
 fn lex(text: &str) -> Result<Vec<(Tok, std::ops::Range<usize>)>, ExprError> {
@@ -101,9 +157,11 @@ pub fn parse_expr(
     symbols: &BTreeMap<String, NodeId>,
 ) -> Result<NodeId, ExprError> {
     let toks = lex(text)?;
+    check_size(&toks)?;
     let mut p = Parser {
         toks,
         pos: 0,
+        depth: 0,
         graph,
         symbols,
     };
@@ -118,6 +176,8 @@ pub fn parse_expr(
 struct Parser<'a> {
     toks: Vec<(Tok, std::ops::Range<usize>)>,
     pos: usize,
+    /// Current nesting of parentheses, calls and unary signs.
+    depth: usize,
     graph: &'a mut Graph,
     symbols: &'a BTreeMap<String, NodeId>,
 }
@@ -143,54 +203,84 @@ impl Parser<'_> {
         t
     }
 
+    /// Enters one level of nesting at the current token; errors past [`MAX_NESTING`].
+    fn enter(&mut self) -> Result<(), ExprError> {
+        self.depth += 1;
+        if self.depth > MAX_NESTING {
+            return Err(self.error(&format!(
+                "expression nested deeper than {MAX_NESTING} levels (parentheses, calls and signs)"
+            )));
+        }
+        Ok(())
+    }
+
+    fn leave(&mut self) {
+        self.depth -= 1;
+    }
+
     fn sum(&mut self) -> Result<NodeId, ExprError> {
-        let mut acc = self.product()?;
+        let first = self.product()?;
+        let mut terms = vec![(first, 1.0)];
         loop {
             match self.peek() {
                 Tok::Op('+') => {
                     self.bump();
-                    let r = self.product()?;
-                    acc = self.graph.add(acc, r);
+                    terms.push((self.product()?, 1.0));
                 }
                 Tok::Op('-') => {
                     self.bump();
-                    let r = self.product()?;
-                    acc = self.graph.sub(acc, r);
+                    terms.push((self.product()?, -1.0));
                 }
-                _ => return Ok(acc),
+                _ => break,
             }
         }
+        Ok(if terms.len() == 1 {
+            first
+        } else {
+            self.graph.sum_scaled(0.0, &terms)
+        })
     }
 
     fn product(&mut self) -> Result<NodeId, ExprError> {
-        let mut acc = self.unary()?;
+        let start = self.span().start;
+        let first = self.unary()?;
+        let mut factors = vec![(first, 1)];
         loop {
             match self.peek() {
                 Tok::Op('*') => {
                     self.bump();
-                    let r = self.unary()?;
-                    acc = self.graph.mul(acc, r);
+                    factors.push((self.unary()?, 1));
                 }
                 Tok::Op('/') => {
                     self.bump();
-                    let r = self.unary()?;
-                    acc = self.graph.div(acc, r);
+                    factors.push((self.unary()?, -1));
                 }
-                _ => return Ok(acc),
+                _ => break,
             }
         }
+        if factors.len() == 1 {
+            return Ok(first);
+        }
+        let span = start..self.toks[self.pos.saturating_sub(1)].1.end;
+        let p = self.graph.product_of_powers(1.0, factors);
+        self.check_exponents(p, span)
     }
 
     fn unary(&mut self) -> Result<NodeId, ExprError> {
         match self.peek() {
             Tok::Op('-') => {
+                self.enter()?;
                 self.bump();
                 let e = self.unary()?;
+                self.leave();
                 Ok(self.graph.neg(e))
             }
             Tok::Op('+') => {
+                self.enter()?;
                 self.bump();
-                self.unary()
+                let e = self.unary()?;
+                self.leave();
+                Ok(e)
             }
             _ => self.power(),
         }
@@ -228,10 +318,50 @@ impl Parser<'_> {
             }
             self.bump();
         }
-        Ok(self.graph.powi(base, exp))
+        let p = self.graph.powi(base, exp);
+        self.check_exponents(p, span)
+    }
+
+    /// Refuses a product in which some factor's exponent exceeds [`MAX_EXPONENT`]
+    /// (`((q^64)^64)^64` would otherwise emit q a quarter million times, and further
+    /// powers overflow the exponent).
+    fn check_exponents(
+        &self,
+        id: NodeId,
+        span: std::ops::Range<usize>,
+    ) -> Result<NodeId, ExprError> {
+        let factors = match self.graph.node(id) {
+            Node::Mul(fs) => Some(fs),
+            Node::Add(_, ts) if ts.len() == 1 => match self.graph.node(ts[0].0) {
+                Node::Mul(fs) => Some(fs),
+                _ => None,
+            },
+            _ => None,
+        };
+        if factors.is_some_and(|fs| fs.iter().any(|&(_, e)| e.unsigned_abs() > MAX_EXPONENT)) {
+            return Err(ExprError {
+                span,
+                message: format!("a power grows past the exponent limit of {MAX_EXPONENT}"),
+            });
+        }
+        Ok(id)
     }
 
     fn atom(&mut self) -> Result<NodeId, ExprError> {
+        // Only parentheses and calls recurse; the level is left on success (an error ends
+        // the parse anyway).
+        let nests = matches!(self.peek(), Tok::LParen | Tok::Ident(_));
+        if nests {
+            self.enter()?;
+        }
+        let e = self.atom_inner()?;
+        if nests {
+            self.leave();
+        }
+        Ok(e)
+    }
+
+    fn atom_inner(&mut self) -> Result<NodeId, ExprError> {
         let (tok, span) = self.bump();
         match tok {
             Tok::Num(v) => Ok(self.graph.constant(v)),

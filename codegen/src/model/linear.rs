@@ -81,7 +81,8 @@ pub struct BaseParameter {
     /// Index of the kept standard parameter whose column is this parameter's column.
     pub leader: usize,
     /// `(standard index, coefficient)`: the parameter is Σ coefficient · π (leader first,
-    /// with coefficient 1).
+    /// with coefficient 1); the coefficients are least-squares estimates, shown rounded to 12
+    /// significant digits in [`BaseParameter::formula`].
     pub combination: Vec<(usize, f64)>,
 }
 
@@ -148,7 +149,7 @@ impl Linear {
 }
 
 /// Relative residual below which a stacked column counts as a combination of earlier ones.
-pub const DEPENDENCE_TOLERANCE: f64 = 1e-8;
+pub const DEPENDENCE_TOLERANCE: f64 = 1e-12;
 
 /// Upper bound on the monomial terms the polynomial expansion may create, a work limit.
 pub const MAX_EXPANSION_TERMS: usize = 2_000_000;
@@ -664,6 +665,22 @@ fn reduce(
     for (c, &j) in kept.iter().enumerate() {
         wk.set_column(c, &unit(j));
     }
+    let mut combination: Vec<Vec<(usize, f64)>> = kept.iter().map(|&j| vec![(j, 1.0)]).collect();
+    if kept.is_empty() {
+        // No parameter moves the dynamics: nothing to identify.
+        return Ok((
+            Vec::new(),
+            Identifiability {
+                samples,
+                rows,
+                min_kept_residual: f64::INFINITY,
+                max_dropped_residual: max_dropped,
+                singular_min: 0.0,
+                singular_max: 0.0,
+                tolerance: DEPENDENCE_TOLERANCE,
+            },
+        ));
+    }
     let svd = wk.clone().svd(true, true);
     let singular_max = svd.singular_values.iter().copied().fold(0.0, f64::max);
     let singular_min = svd
@@ -671,9 +688,8 @@ fn reduce(
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let mut combination: Vec<Vec<(usize, f64)>> = kept.iter().map(|&j| vec![(j, 1.0)]).collect();
     for &j in &dropped {
-        if norms[j] <= 1e-14 * scale.max(1e-300) || kept.is_empty() {
+        if norms[j] <= 1e-14 * scale.max(1e-300) {
             continue;
         }
         let x = svd
@@ -689,7 +705,7 @@ fn reduce(
         for (c, &i) in kept.iter().enumerate() {
             let k = x[c] * norms[j] / norms[i];
             if x[c].abs() > 1e-10 {
-                combination[c].push((j, round_sig(k)));
+                combination[c].push((j, k));
             }
         }
     }
@@ -722,8 +738,8 @@ fn reduce(
     ))
 }
 
-/// `x` rounded to 12 significant digits, so that coefficients that are exact in the
-/// description (l1² = 0.0676) read as such.
+/// `x` rounded to 12 significant digits for display, so that coefficients that are exact
+/// in the description (l1² = 0.0676) read as such; values use the unrounded coefficients.
 fn round_sig(x: f64) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
@@ -736,6 +752,7 @@ fn combination_formula(standard: &[StandardParameter], comb: &[(usize, f64)]) ->
     for (i, &(j, k)) in comb.iter().enumerate() {
         let term = standard[j].name.clone();
         let (sign, mag) = if k < 0.0 { ("-", -k) } else { ("+", k) };
+        let mag = round_sig(mag);
         let body = if mag == 1.0 {
             term
         } else {
