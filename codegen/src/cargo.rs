@@ -1,34 +1,14 @@
-//! Build-script support: generate every description of a folder into `OUT_DIR`.
+//! Build-script support kept for existing callers: [`generate_dir`] is
+//! [`Builder`](crate::build::Builder) with one folder and the `robots.rs` registry.
 
+use crate::build::Builder;
 use crate::diag::Diagnostic;
-use crate::emit::names::{snake, Namer};
-use crate::DescriptionKind;
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// One generated module.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct GeneratedModule {
-    /// The module's identifier (from the file stem, made unique).
-    pub module: String,
-    /// The description file, relative to the workspace (`robots/descriptions/x.toml`).
-    pub source: String,
-    /// The description file on disk.
-    pub path: PathBuf,
-    /// The model type inside the module.
-    pub type_name: String,
-}
+pub use crate::build::{GeneratedModule, BUILD_TIME_BOUNDS_MAX_DOF};
 
-/// What [`generate_dir`] did.
-#[derive(Clone, Debug, Default)]
-pub struct DirOutput {
-    /// The modules generated, in file-name order.
-    pub modules: Vec<GeneratedModule>,
-    /// The files whose change must rerun the build script (the folder first).
-    pub rerun_if_changed: Vec<PathBuf>,
-    /// Files rewritten because their text changed (unchanged files are left alone).
-    pub written: Vec<PathBuf>,
-}
+/// What [`generate_dir`] did (the [`Generated`](crate::build::Generated) of the builder).
+pub type DirOutput = crate::build::Generated;
 
 /// Writes `text` to `path` unless the file already holds exactly that text, so that an
 /// unchanged description never triggers recompilation. Returns whether it wrote.
@@ -44,183 +24,17 @@ pub fn write_if_changed(path: &Path, text: &str) -> std::io::Result<bool> {
 /// `out/robots.rs` declaring the modules and the registry `MODELS`. `display_prefix` is
 /// prepended to file names in headers and diagnostics (e.g. `robots/descriptions`).
 ///
-/// All descriptions are tried; every failure is returned.
+/// All descriptions are tried; every failure is returned. Bound constants as
+/// [`BoundsMode::StoredOrComputed`](crate::build::BoundsMode::StoredOrComputed).
 pub fn generate_dir(
     dir: &Path,
     out: &Path,
     display_prefix: &str,
 ) -> Result<DirOutput, Vec<Diagnostic>> {
-    let read = std::fs::read_dir(dir).map_err(|e| {
-        vec![Diagnostic::new(
-            &dir.display().to_string(),
-            format!("cannot read the folder: {e}"),
-        )]
-    })?;
-    let mut files: Vec<PathBuf> = read
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.is_file())
-        .collect();
-    files.sort();
-    let mut result = DirOutput {
-        rerun_if_changed: vec![dir.to_path_buf()],
-        ..DirOutput::default()
-    };
-    let mut namer = Namer::new(&["find", "MODELS", "MODULE_NAMES", "SOURCES"]);
-    let mut errors = Vec::new();
-    let io_error = |path: &Path, e: std::io::Error| {
-        Diagnostic::new(&path.display().to_string(), format!("cannot write: {e}"))
-    };
-    for path in files {
-        if DescriptionKind::of(&path).is_none() {
-            continue;
-        }
-        result.rerun_if_changed.push(path.clone());
-        let file_name = path
-            .file_name()
-            .and_then(|f| f.to_str())
-            .unwrap_or_default()
-            .to_string();
-        let display = format!("{display_prefix}/{file_name}");
-        // The stem names the module; a second file with the same stem (say `arm.toml` and
-        // `arm.urdf`) is named after its whole file name.
-        let stem = file_name.split('.').next().unwrap_or(&file_name);
-        let module = if namer.is_taken(&snake(stem)) {
-            namer.unique(snake(&file_name))
-        } else {
-            namer.unique(snake(stem))
-        };
-        match generate_cached(&path, &display, out, &module) {
-            Ok((text, type_name)) => {
-                let target = out.join(format!("{module}.rs"));
-                match write_if_changed(&target, &text) {
-                    Ok(true) => result.written.push(target),
-                    Ok(false) => {}
-                    Err(e) => errors.push(io_error(&target, e)),
-                }
-                result.modules.push(GeneratedModule {
-                    module,
-                    source: display,
-                    path,
-                    type_name,
-                });
-            }
-            Err(d) => errors.push(d),
-        }
-    }
-    if !errors.is_empty() {
-        return Err(errors);
-    }
-    let index_path = out.join("robots.rs");
-    match write_if_changed(&index_path, &index(&result.modules)) {
-        Ok(true) => result.written.push(index_path),
-        Ok(false) => {}
-        Err(e) => return Err(vec![io_error(&index_path, e)]),
-    }
-    Ok(result)
-}
-
-/// The text of `robots.rs`: one `pub mod` per generated module and the registry.
-fn index(modules: &[GeneratedModule]) -> String {
-    let mut s =
-        String::from("// @generated by eldyn-codegen: one module per robot description.\n\n");
-    for m in modules {
-        let _ = writeln!(
-            s,
-            "#[doc = \"Generated from `{}`; see [`{}::DESCRIPTION`].\"]\n#[allow(clippy::all, unused_variables)]\npub mod {} {{\n    include!(concat!(env!(\"OUT_DIR\"), \"/{}.rs\"));\n}}\n",
-            m.source, m.module, m.module, m.module
-        );
-    }
-    let list = |f: &dyn Fn(&GeneratedModule) -> String| {
-        modules.iter().map(f).collect::<Vec<_>>().join(", ")
-    };
-    let _ = writeln!(
-        s,
-        "/// Every bundled model, in file-name order.\npub static MODELS: &[&dyn ::eldyn_runtime::DynModel] = &[{}];",
-        list(&|m| format!("&{}::HANDLE", m.module))
-    );
-    let _ = writeln!(s, "/// Module names of [`MODELS`], in the same order.\npub static MODULE_NAMES: &[&str] = &[{}];", list(&|m| format!("{:?}", m.module)));
-    let _ = writeln!(
-        s,
-        "/// Description files of [`MODELS`], relative to the workspace, in the same order.\npub static SOURCES: &[&str] = &[{}];",
-        list(&|m| format!("{:?}", m.source))
-    );
-    // A macro that calls a generic function with the typed model of a module name, for
-    // tools that pick a robot at run time but need `Model<N>` with its constant N.
-    let arms: String = modules
-        .iter()
-        .map(|m| format!("            {:?} => ::core::option::Option::Some($f($crate::{}::{} $(, $arg)*)),\n", m.module, m.module, m.type_name))
-        .collect();
-    let _ = writeln!(
-        s,
-        "/// `with_model!(name, f(args…))` calls `f(model, args…)` with the typed model of the\n\
-         /// bundled module `name` and returns `Some(result)`, or `None` for an unknown name.\n\
-         #[macro_export]\nmacro_rules! with_model {{\n    ($name:expr, $f:ident($($arg:expr),* $(,)?)) => {{\n        match $name {{\n{arms}            _ => ::core::option::Option::None,\n        }}\n    }};\n}}"
-    );
-    s
-}
-
-/// Models with at most this many coordinates get certified bound constants (`BOUNDS`) at
-/// build time; larger ones take minutes of branch-and-bound and are bounded on demand with
-/// `eldyn bounds`.
-pub const BUILD_TIME_BOUNDS_MAX_DOF: usize = 3;
-
-/// FNV-1a hash of everything the generated text depends on: the generator's sources, the
-/// display path and the description.
-fn input_hash(display: &str, source: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    // The generator's own sources, fingerprinted by its build script.
-    for b in env!("ELDYN_CODEGEN_FINGERPRINT")
-        .bytes()
-        .chain([0])
-        .chain(display.bytes())
-        .chain([0])
-        .chain(source.bytes())
-    {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
-}
-
-/// The generated text of one description (with `BOUNDS` for small models) and its model
-/// type name. When `out/<module>.rs` already holds the output for the same input (same
-/// input hash), it is reused: unchanged descriptions never recompute their bounds.
-fn generate_cached(
-    path: &Path,
-    display: &str,
-    out: &Path,
-    module: &str,
-) -> Result<(String, String), Diagnostic> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| Diagnostic::new(display, format!("cannot read the file: {e}")))?;
-    let source = String::from_utf8(bytes)
-        .map_err(|e| Diagnostic::new(display, format!("the file is not UTF-8 text: {e}")))?;
-    let hash_line = format!("// input-hash: {:016x}", input_hash(display, &source));
-    if let Ok(previous) = std::fs::read_to_string(out.join(format!("{module}.rs"))) {
-        if previous.lines().nth(1) == Some(hash_line.as_str()) {
-            let type_name = previous
-                .lines()
-                .find_map(|l| {
-                    l.strip_prefix("pub struct ")
-                        .and_then(|r| r.strip_suffix(';'))
-                })
-                .map(str::to_string);
-            if let Some(type_name) = type_name {
-                return Ok((previous, type_name));
-            }
-        }
-    }
-    let mut model = crate::load_str(&source, path, display)?;
-    let type_name = crate::emit::names::camel(&model.name);
-    let dynamics = model.dynamics();
-    let bounds = (model.dof() <= BUILD_TIME_BOUNDS_MAX_DOF).then(|| {
-        crate::bounds::compute_bounds(&model, &dynamics, &crate::bounds::BoundsOptions::default())
-    });
-    let text = crate::emit::emit_prepared(&model, &dynamics, bounds.as_ref())?;
-    let text = match text.split_once('\n') {
-        Some((first, rest)) => format!("{first}\n{hash_line}\n{rest}"),
-        None => text,
-    };
-    Ok((text, type_name))
+    Builder::new()
+        .folder(dir)
+        .out_dir(out)
+        .display_prefix(display_prefix)
+        .registry("robots.rs")
+        .generate()
 }

@@ -10,6 +10,7 @@ pub mod expr;
 pub mod lagrangian;
 pub mod model;
 
+pub mod build;
 pub mod cargo;
 pub mod emit;
 pub mod multibody;
@@ -21,6 +22,7 @@ pub mod reference;
 pub mod tree;
 pub mod urdf;
 
+pub use build::{BoundsMode, Builder};
 pub use diag::Diagnostic;
 pub use emit::emit_module;
 pub use model::{Coordinate, CoordinateKind, Dynamics, Model};
@@ -30,7 +32,7 @@ use std::path::Path;
 /// The kinds of description the generator reads, chosen by file name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DescriptionKind {
-    /// `*.toml` (but not `*.dh.toml`): a hand-written Lagrangian model.
+    /// `*.toml` (but not `*.dh.toml` or `*.bounds.toml`): a hand-written Lagrangian model.
     Lagrangian,
     /// `*.urdf`: a URDF kinematic tree.
     Urdf,
@@ -39,10 +41,13 @@ pub enum DescriptionKind {
 }
 
 impl DescriptionKind {
-    /// The kind of the file at `path`, or `None` when the generator does not read it.
+    /// The kind of the file at `path`, or `None` when the generator does not read it as a
+    /// description (`*.bounds.toml` holds stored bound constants, see [`bounds_file`]).
     pub fn of(path: &Path) -> Option<DescriptionKind> {
         let name = path.file_name()?.to_str()?.to_ascii_lowercase();
-        if name.ends_with(".dh.toml") {
+        if name.ends_with(bounds_file::SUFFIX) {
+            None
+        } else if name.ends_with(".dh.toml") {
             Some(DescriptionKind::Dh)
         } else if name.ends_with(".toml") {
             Some(DescriptionKind::Lagrangian)
@@ -99,6 +104,10 @@ pub fn load_str_with(
             Some(DescriptionKind::Lagrangian) => return lagrangian::load(display, source),
             Some(DescriptionKind::Urdf) => urdf::parse_urdf(source, display),
             Some(DescriptionKind::Dh) => dh::parse_dh(source, display),
+            None if bounds_file::is_bounds_file(path) => return Err(Diagnostic::new(
+                display,
+                "this is a bounds file (stored bound constants), not a description: give the description it belongs to",
+            )),
             None => return Err(Diagnostic::new(
                 display,
                 "unknown description type: expected `.toml` (Lagrangian), `.urdf` or `.dh.toml`",
@@ -157,3 +166,4 @@ pub fn generate(path: &Path, display: &str) -> Result<String, Diagnostic> {
     emit_module(&mut model)
 }
 pub mod bounds;
+pub mod bounds_file;
