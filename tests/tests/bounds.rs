@@ -93,6 +93,8 @@ fn tuning_checks_take_the_generated_bounds() {
     );
     // … and 11·I with the tight bound is the edge: 11 < 11.99 fails.
     assert!(!tuning::pd_unique_equilibrium(&diag([11.0, 11.0]), &diag([7.0, 3.0]), &mb).holds);
-    // Large models carry no build-time bounds.
-    assert!(<eldyn_robots::panda::Panda as Model<7>>::BOUNDS.is_none());
+    // Large models carry the constants stored beside their descriptions.
+    let panda = <eldyn_robots::panda::Panda as Model<7>>::BOUNDS.expect("stored bounds");
+    assert_eq!(panda.domain.len(), 7);
+    assert!(certified(&panda.tight.k_g) > 0.0);
 }

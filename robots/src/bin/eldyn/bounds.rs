@@ -1,8 +1,11 @@
-//! `eldyn bounds`: certified bound constants of a bundled robot or a description file.
+//! `eldyn bounds`: certified bound constants of a bundled robot or a description file;
+//! `--write` stores them beside the description as `<stem>.bounds.toml`, which the build
+//! emits as `Model::BOUNDS`.
 
 use crate::args::Args;
 use crate::CliError;
 use eldyn_codegen::bounds::{compute_bounds_with_progress, BoundsOptions, Domain, Method, Value};
+use eldyn_codegen::bounds_file::{self, Provenance};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -88,8 +91,23 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
             ))
         })?;
     }
+    let write = args.flag("write");
+    if write && method != "both" {
+        return Err(CliError(
+            "--write stores both sets of constants (the generated BOUNDS holds both); drop --method".into(),
+        ));
+    }
+    if write && (options.qd_max.is_some() || options.qdd_max.is_some()) {
+        return Err(CliError(
+            "--write stores the constants of Properties 4.1–4.3; the residual constants of --qd-max and --qdd-max depend on a trajectory and are not stored".into(),
+        ));
+    }
     let (path, display) = description(target)?;
-    let mut model = eldyn_codegen::load(&path, &display)?;
+    let bytes = std::fs::read(&path)
+        .map_err(|e| CliError(format!("{display}: cannot read the file: {e}")))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| CliError(format!("{display}: the file is not UTF-8 text: {e}")))?;
+    let mut model = eldyn_codegen::load_str(&text, &path, &display)?;
     let dynamics = model.dynamics();
     // Larger trees get a smaller default budget so that a 7-DOF arm finishes well inside a
     // minute; the table says which searches stopped at it.
@@ -111,6 +129,23 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     let b = compute_bounds_with_progress(&model, &dynamics, &options, &mut progress);
     if show && start.elapsed().as_secs_f64() > 0.5 {
         eprintln!();
+    }
+    if write {
+        let provenance = Provenance {
+            description: path
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            hash: bounds_file::description_hash(text.as_bytes()),
+            domain_mode: options.domain,
+            method: options.method,
+            max_boxes: options.max_boxes,
+            gravity: None,
+        };
+        let target = bounds_file::path_for(&path);
+        std::fs::write(&target, bounds_file::render(&b, &provenance))
+            .map_err(|e| CliError(format!("cannot write {}: {e}", target.display())))?;
+        eprintln!("wrote {}", target.display());
     }
     if args.flag("json") {
         let mut v: serde_json::Value = serde_json::from_str(&b.to_json())?;
