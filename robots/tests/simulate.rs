@@ -450,7 +450,7 @@ fn plot_is_an_svg_file() {
 }
 
 #[test]
-fn text_summary_is_one_line_on_stdout_and_nothing_on_stderr() {
+fn text_summary_is_one_line_on_stdout_and_the_tuning_verdict_on_stderr() {
     let out = simulate(&["pelican", "--controller", "pd", "--t-end", "0.5"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
@@ -458,11 +458,35 @@ fn text_summary_is_one_line_on_stdout_and_nothing_on_stderr() {
     for word in ["final q̃", "max |q̃|", "max |τ|", "500 steps"] {
         assert!(text.contains(word), "{text}");
     }
-    // Not a terminal: no progress bar.
-    assert!(
-        out.stderr.is_empty(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    // Not a terminal: no progress bar, only the one-line verdict of `eldyn check`.
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(
+        err,
+        "tuning of pd (eldyn check): all 3 conditions hold with the certified tight constants; with the textbook's: all hold\n"
+    );
+    let out = simulate(&[
+        "pelican",
+        "--controller",
+        "pd",
+        "--kp",
+        "15",
+        "--t-end",
+        "0.01",
+    ]);
+    assert_eq!(
+        String::from_utf8(out.stderr).unwrap(),
+        "tuning of pd (eldyn check): all 3 conditions hold with the certified tight constants; with the textbook's: kp_exceeds_kg fails\n"
+    );
+    let out = simulate(&[
+        "pelican",
+        "--controller",
+        "computed-torque",
+        "--t-end",
+        "0.01",
+    ]);
+    assert_eq!(
+        String::from_utf8(out.stderr).unwrap(),
+        "tuning of computed-torque: the runtime knows no tuning condition for this law\n"
     );
 }
 
@@ -623,7 +647,12 @@ fn bad_input_exits_2_with_an_error_line() {
         let out = simulate(args);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        // A run that fails once started has printed the law's tuning verdict first.
+        let error = match err.split_once('\n') {
+            Some((first, rest)) if first.starts_with("tuning of ") => rest,
+            _ => &err,
+        };
+        assert!(error.starts_with("error: "), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert!(out.stdout.is_empty(), "{args:?}");
     }

@@ -5,6 +5,7 @@
 mod args;
 mod bench;
 mod bounds;
+mod check;
 mod eval;
 mod simulate;
 
@@ -21,9 +22,12 @@ USAGE:
                    [--a A] [--b B] [--qd a,b,… | --trajectory textbook] [--q0 a,b,…]
                    [--t-end 10] [--dt 1e-3] [--sample-period T] [--torque-limit L]
                    [--every K] [--csv out.csv] [--plot out.svg] [--json]
+    eldyn check <robot> --controller <law> [--kp K] [--kv K] [--ki K] [--a A] [--b B]
+                [--q0 a,b,…] [--gamma γ --qd-max X --qdd-max Y] [--json]
     eldyn bench <robot> [--json]
     eldyn bounds <robot | description file> [--method textbook|tight|both]
                  [--domain full|limits] [--qd-max X] [--qdd-max Y] [--max-boxes N] [--json]
+                 [--write]
 
 COMMANDS:
     list        the bundled robots (robots/descriptions) with their coordinates
@@ -45,11 +49,21 @@ COMMANDS:
                 on the Pelican, else the middle of the limits (0 without limits);
                 q(0) = 0 (or the middle of limits excluding 0), q̇(0) = 0. Unactuated
                 coordinates get zero torque.
+    check       every tuning condition the runtime knows for the law (PD §6.2, PD +
+                g(q_d) §8, PID §9.4, PD + feedforward (12.9)–(12.13), P\"D\" Ch. 13) on the
+                gains (parsed as by simulate) and the robot's certified bound constants:
+                the inequality, both sides with the certified tight constants and with
+                the textbook's Table 4.1 ones, and the verdict; exit 0 either way.
+                pd-feedforward: γ (--gamma, default 2) and the trajectory norms
+                (--qd-max, --qdd-max; Ex. 12.5's 2.33, 9.52 on the Pelican, else 0)
     bench       median time per call of the generated M, C, g, τ of a bundled robot and
                 of the numeric reference (RNEA/CRBA for trees, the interpreter otherwise)
     bounds      certified bound constants of Properties 4.1–4.4 (textbook Table 4.1 and
                 tight), each beside its best sampled value; interval branch-and-bound
-                limited by --max-boxes per constant (default 20000), not by time
+                limited by --max-boxes per constant (default 20000; 1500 above 3
+                coordinates), not by time; --write stores them beside the description
+                as <stem>.bounds.toml, which the build emits as Model::BOUNDS while the
+                description's hash matches
 ";
 
 /// An error for the user: printed to stderr, exit code 2.
@@ -79,7 +93,12 @@ fn run(argv: Vec<String>) -> Result<(), CliError> {
         }
         "list" => eval::list(&args::Args::parse(&rest, &[], &["json"])?),
         "generate" => eval::generate(&args::Args::parse(&rest, &["gravity"], &[])?),
-        "bounds" => bounds::bounds(&args::Args::parse(&rest, bounds::OPTIONS, &["json"])?),
+        "bounds" => bounds::bounds(&args::Args::parse(
+            &rest,
+            bounds::OPTIONS,
+            &["json", "write"],
+        )?),
+        "check" => check::check(&args::Args::parse(&rest, check::OPTIONS, check::FLAGS)?),
         "bench" => bench::bench(&args::Args::parse(&rest, &[], &["json"])?),
         "simulate" => simulate::simulate(&args::Args::parse(
             &rest,

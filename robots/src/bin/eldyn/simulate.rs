@@ -71,7 +71,7 @@ const PLOT_BUCKETS: usize = 400;
 
 /// A control law of `eldyn_runtime::control`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Law {
+pub(crate) enum Law {
     PVelocity,
     Pd,
     PdGravity,
@@ -92,7 +92,7 @@ enum Law {
 const GAIN_OPTIONS: [&str; 6] = ["kp", "kv", "ki", "lambda", "a", "b"];
 
 /// CLI name, law and the gain options it reads, in the order of `eldyn help`.
-const LAWS: &[(&str, Law, &[&str])] = &[
+pub(crate) const LAWS: &[(&str, Law, &[&str])] = &[
     ("p-velocity", Law::PVelocity, &["kp", "kv"]),
     ("pd", Law::Pd, &["kp", "kv"]),
     ("pd-gravity", Law::PdGravity, &["kp", "kv"]),
@@ -186,7 +186,7 @@ struct Summary {
 }
 
 /// One number option; `default` when absent.
-fn scalar(args: &Args, name: &str, default: f64) -> Result<f64, CliError> {
+pub(crate) fn scalar(args: &Args, name: &str, default: f64) -> Result<f64, CliError> {
     let Some(text) = args.option(name) else {
         return Ok(default);
     };
@@ -209,31 +209,38 @@ fn positive(args: &Args, name: &str, default: f64) -> Result<f64, CliError> {
     }
 }
 
+/// The law of `--controller`, with its CLI name; a gain option the law does not read is an
+/// error.
+pub(crate) fn parse_law(args: &Args) -> Result<(&'static str, Law), CliError> {
+    let names = || LAWS.iter().map(|l| l.0).collect::<Vec<_>>().join(", ");
+    let wanted = args
+        .option("controller")
+        .ok_or_else(|| CliError(format!("missing --controller (one of: {})", names())))?;
+    let &(law_name, law, uses) = LAWS.iter().find(|l| l.0 == wanted).ok_or_else(|| {
+        CliError(format!(
+            "unknown controller `{wanted}` (known: {})",
+            names()
+        ))
+    })?;
+    for g in GAIN_OPTIONS {
+        if args.option(g).is_some() && !uses.contains(&g) {
+            let reads = if uses.is_empty() {
+                "it has no gains".to_string()
+            } else {
+                let list: Vec<String> = uses.iter().map(|u| format!("--{u}")).collect();
+                format!("it reads {}", list.join(", "))
+            };
+            return Err(CliError(format!(
+                "--{g} is not a gain of `{law_name}` ({reads})"
+            )));
+        }
+    }
+    Ok((law_name, law))
+}
+
 impl Common {
     fn parse(args: &Args, module: &'static str) -> Result<Common, CliError> {
-        let names = || LAWS.iter().map(|l| l.0).collect::<Vec<_>>().join(", ");
-        let wanted = args
-            .option("controller")
-            .ok_or_else(|| CliError(format!("missing --controller (one of: {})", names())))?;
-        let &(law_name, law, uses) = LAWS.iter().find(|l| l.0 == wanted).ok_or_else(|| {
-            CliError(format!(
-                "unknown controller `{wanted}` (known: {})",
-                names()
-            ))
-        })?;
-        for g in GAIN_OPTIONS {
-            if args.option(g).is_some() && !uses.contains(&g) {
-                let reads = if uses.is_empty() {
-                    "it has no gains".to_string()
-                } else {
-                    let list: Vec<String> = uses.iter().map(|u| format!("--{u}")).collect();
-                    format!("it reads {}", list.join(", "))
-                };
-                return Err(CliError(format!(
-                    "--{g} is not a gain of `{law_name}` ({reads})"
-                )));
-            }
-        }
+        let (law_name, law) = parse_law(args)?;
         let textbook = match args.option("trajectory") {
             None => false,
             Some("textbook") => true,
@@ -338,7 +345,7 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
 }
 
 /// About seven significant digits, without exponent for moderate magnitudes.
-fn short(x: f64) -> String {
+pub(crate) fn short(x: f64) -> String {
     let a = x.abs();
     if x == 0.0 {
         "0".into()
@@ -450,6 +457,56 @@ fn textbook<const N: usize>(module: &str) -> Result<SmoothSine<N>, CliError> {
     })
 }
 
+/// The gains of a law on a typed model: as given, else the defaults of [`default_gain`].
+pub(crate) struct Gains<const N: usize> {
+    pub kp: SMatrix<f64, N, N>,
+    pub kv: SMatrix<f64, N, N>,
+    pub ki: SMatrix<f64, N, N>,
+    pub lambda: f64,
+    pub a: SVector<f64, N>,
+    pub b: SVector<f64, N>,
+}
+
+/// Whether the model is the textbook's Pelican, whose defaults are the book's gains.
+pub(crate) fn is_pelican<M: Model<N>, const N: usize>() -> bool {
+    M::NAME == "pelican" && N == 2
+}
+
+/// `--q0`, else 0 for each coordinate whose limits admit it and the middle of its limits
+/// otherwise.
+pub(crate) fn initial_position<M: Model<N>, const N: usize>(
+    args: &Args,
+) -> Result<SVector<f64, N>, CliError> {
+    let coords = M::COORDINATES;
+    let middle = |i: usize| coords[i].limits.map_or(0.0, |(lo, hi)| 0.5 * (lo + hi));
+    Ok(match exact::<N>(args, "q0")? {
+        Some(q0) => q0,
+        None => SVector::from_fn(|i, _| match coords[i].limits {
+            Some((lo, hi)) if !(lo <= 0.0 && 0.0 <= hi) => middle(i),
+            _ => 0.0,
+        }),
+    })
+}
+
+/// The gains of `law` on `model` started at `q0`.
+pub(crate) fn gains<M: Model<N>, const N: usize>(
+    model: &M,
+    args: &Args,
+    law: Law,
+    q0: &SVector<f64, N>,
+) -> Result<Gains<N>, CliError> {
+    let pelican = is_pelican::<M, N>();
+    let scale = generic_scale(model, q0, law, pelican);
+    Ok(Gains {
+        kp: gain::<N>(args, "kp", law, pelican, &scale)?,
+        kv: gain::<N>(args, "kv", law, pelican, &scale)?,
+        ki: gain::<N>(args, "ki", law, pelican, &scale)?,
+        lambda: scalar(args, "lambda", default_gain(law, "lambda", pelican)[0])?,
+        a: per_coordinate::<N>(args, "a", default_gain(law, "a", pelican))?,
+        b: per_coordinate::<N>(args, "b", default_gain(law, "b", pelican))?,
+    })
+}
+
 /// The plant, reference and settings of a run on a typed model.
 struct Setup<'a, const N: usize> {
     common: &'a Common,
@@ -458,6 +515,8 @@ struct Setup<'a, const N: usize> {
     initial: State<N>,
     config: SimConfig<N>,
     units: (&'static str, &'static str),
+    /// The one-line verdict of the law's tuning conditions, printed before the run.
+    tuning: String,
 }
 
 /// Resolves the defaults for `model`, builds the controller and runs it.
@@ -467,20 +526,14 @@ fn simulate_model<M: Model<N> + Copy, const N: usize>(
     c: &Common,
 ) -> Result<Summary, CliError> {
     let coords = M::COORDINATES;
-    let pelican = M::NAME == "pelican" && N == 2;
+    let pelican = is_pelican::<M, N>();
     let middle = |i: usize| coords[i].limits.map_or(0.0, |(lo, hi)| 0.5 * (lo + hi));
     let trajectory = match exact::<N>(args, "qd")? {
         Some(qd) => Desired::Constant(Constant(qd)),
         None if c.textbook || pelican => Desired::Textbook(textbook::<N>(c.module)?),
         None => Desired::Constant(Constant(SVector::from_fn(|i, _| middle(i)))),
     };
-    let q0 = match exact::<N>(args, "q0")? {
-        Some(q0) => q0,
-        None => SVector::from_fn(|i, _| match coords[i].limits {
-            Some((lo, hi)) if !(lo <= 0.0 && 0.0 <= hi) => middle(i),
-            _ => 0.0,
-        }),
-    };
+    let q0 = initial_position::<M, N>(args)?;
     // Unactuated coordinates get zero torque through a zero saturation limit; the others
     // are unlimited (f64::MAX) unless --torque-limit is given.
     let mut limit = match args.option("torque-limit") {
@@ -525,14 +578,25 @@ fn simulate_model<M: Model<N> + Copy, const N: usize>(
         initial: State::at_rest(q0),
         config,
         units,
+        tuning: String::new(),
     };
-    let scale = generic_scale(&model, &q0, c.law, pelican);
-    let kp = gain::<N>(args, "kp", c.law, pelican, &scale)?;
-    let kv = gain::<N>(args, "kv", c.law, pelican, &scale)?;
-    let ki = gain::<N>(args, "ki", c.law, pelican, &scale)?;
-    let lambda = scalar(args, "lambda", default_gain(c.law, "lambda", pelican)[0])?;
-    let a = per_coordinate::<N>(args, "a", default_gain(c.law, "a", pelican))?;
-    let b = per_coordinate::<N>(args, "b", default_gain(c.law, "b", pelican))?;
+    let all = gains(&model, args, c.law, &q0)?;
+    // The verdicts of the law's tuning conditions, printed once the run is set up.
+    let norms = crate::check::trajectory_norms(matches!(setup.trajectory, Desired::Textbook(_)));
+    let checked =
+        crate::check::conditions::<M, N>(c.law, &all, &norms, crate::check::DEFAULT_GAMMA);
+    let setup = Setup {
+        tuning: crate::check::one_line(c.law_name, &checked),
+        ..setup
+    };
+    let Gains {
+        kp,
+        kv,
+        ki,
+        lambda,
+        a,
+        b,
+    } = all;
     let name = c.law_name;
     let bad = |e: ControlError| {
         let hint = match e {
@@ -604,6 +668,8 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
     if let Some(path) = &c.plot {
         create(path)?;
     }
+    // Standard error, so that the summary on standard output stays one line.
+    eprintln!("{}", s.tuning);
     let t_final = c.steps as f64 * c.dt;
     let mut rec = Recorder::new(
         &s.names,

@@ -1,0 +1,235 @@
+//! `eldyn check`: the tuning conditions of a law on a bundled robot, with the certified
+//! tight constants and the textbook's, as text and JSON.
+
+use std::process::{Command, Output};
+
+fn eldyn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_eldyn"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .output()
+        .expect("eldyn runs")
+}
+
+fn text(out: &Output) -> String {
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let mut all = args.to_vec();
+    all.push("--json");
+    serde_json::from_str(&text(&eldyn(&all))).expect("valid JSON")
+}
+
+fn condition<'a>(v: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    v["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == name)
+        .unwrap_or_else(|| panic!("no condition {name} in {v}"))
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("a number: {v}"))
+}
+
+#[test]
+fn pd_on_the_pelican_uses_the_tight_kg_beside_the_textbooks() {
+    let args = [
+        "check",
+        "pelican",
+        "--controller",
+        "pd",
+        "--kp",
+        "30",
+        "--kv",
+        "7,3",
+    ];
+    let out = text(&eldyn(&args));
+    assert!(
+        out.contains("[holds] kp_exceeds_kg: λmin{K_p} > k_g — unique equilibrium (§6.2)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("certified tight:     30 > 11.99385  with k_g = 11.99385: holds"),
+        "{out}"
+    );
+    assert!(
+        out.contains("textbook Table 4.1:  30 > 23.9348  with k_g = 23.9348: holds"),
+        "{out}"
+    );
+    assert!(out.contains("[holds] kv_positive: λmin{K_v} > 0"), "{out}");
+    assert!(out.contains("      3 > 0\n"), "λmin of diag(7, 3): {out}");
+    let v = json(&args);
+    assert_eq!(v["robot"], "pelican");
+    assert_eq!(v["controller"], "pd");
+    assert_eq!(v["conditions"].as_array().unwrap().len(), 3);
+    assert_eq!(v["holds"], true);
+    let c = condition(&v, "kp_exceeds_kg");
+    assert_eq!(c["inequality"], "λmin{K_p} > k_g");
+    assert_eq!(num(&c["lhs"]), 30.0);
+    // The certified tight k_g of the Pelican, 11.9938 ≥ the true 11.98573.
+    let kg = num(&c["rhs"]);
+    assert!((11.98573..11.995).contains(&kg), "{kg}");
+    assert_eq!(num(&c["constants"]["k_g"]), kg);
+    assert_eq!(c["source"], "tight");
+    assert_eq!(c["holds"], true);
+    let t = &c["textbook"];
+    assert!((num(&t["rhs"]) - 23.9348).abs() < 1e-4, "{t}");
+    assert_eq!(t["holds"], true);
+}
+
+#[test]
+fn kp_15_passes_with_the_tight_kg_and_fails_with_the_textbooks() {
+    let args = ["check", "pelican", "--controller", "pd", "--kp", "15"];
+    let out = text(&eldyn(&args));
+    assert!(
+        out.contains("certified tight:     15 > 11.99385  with k_g = 11.99385: holds"),
+        "{out}"
+    );
+    assert!(
+        out.contains("textbook Table 4.1:  15 > 23.9348  with k_g = 23.9348: fails"),
+        "{out}"
+    );
+    assert!(
+        out.trim_end().ends_with(
+            "verdict: every condition holds with the certified tight constants; with the textbook's constants kp_exceeds_kg would fail"
+        ),
+        "{out}"
+    );
+    let v = json(&args);
+    let c = condition(&v, "kp_exceeds_kg");
+    assert_eq!(c["holds"], true);
+    assert_eq!(c["textbook"]["holds"], false);
+    // Below the tight k_g it fails with both, and check still exits 0.
+    let v = json(&["check", "pelican", "--controller", "pd", "--kp", "11"]);
+    assert_eq!(v["holds"], false);
+    assert_eq!(condition(&v, "kp_exceeds_kg")["holds"], false);
+}
+
+#[test]
+fn pid_and_feedforward_reproduce_the_books_numbers() {
+    // Ex. 9.2 gains: (9.10) needs λmin{K_v} > λmax{K_i}/(λmin{K_p} − k_g) · λmax²/λmin.
+    let v = json(&["check", "pelican", "--controller", "pid"]);
+    let c = condition(&v, "kv_bound");
+    let k = &c["constants"];
+    let expected =
+        1.5 / (30.0 - num(&k["k_g"])) * num(&k["lambda_max_M"]).powi(2) / num(&k["lambda_min_M"]);
+    assert!((num(&c["rhs"]) - expected).abs() < 1e-12);
+    assert!((0.99..1.0).contains(&expected), "{expected}");
+    assert_eq!(num(&c["lhs"]), 3.0);
+    // Ex. 12.5: with the textbook's constants (12.12) asks λmin{K_p} > 154.5 and fails at
+    // 150; the tight constants lower it to about 113.
+    let v = json(&["check", "pelican", "--controller", "pd-feedforward"]);
+    let c = condition(&v, "kp_condition");
+    assert!((num(&c["textbook"]["rhs"]) - 154.59).abs() < 0.05, "{c}");
+    assert_eq!(c["textbook"]["holds"], false);
+    assert!((100.0..120.0).contains(&num(&c["rhs"])), "{c}");
+    assert_eq!(c["holds"], true);
+    assert_eq!(num(&c["constants"]["qd_max"]), 2.33);
+    let e = condition(&v, "unique_equilibrium");
+    assert!(
+        (num(&e["textbook"]["rhs"]) - 25.396).abs() < 0.01,
+        "s1 of Ex. 12.5: {e}"
+    );
+}
+
+#[test]
+fn laws_without_conditions_say_so_and_bad_input_exits_2() {
+    let out = text(&eldyn(&[
+        "check",
+        "pelican",
+        "--controller",
+        "computed-torque",
+    ]));
+    assert!(
+        out.contains("the runtime knows no tuning condition for this law"),
+        "{out}"
+    );
+    let v = json(&["check", "pelican", "--controller", "slotine-li"]);
+    assert_eq!(v["conditions"], serde_json::json!([]));
+    // P"D" with g(q_d) adds λmin{K_p} > k_g to the positivity conditions.
+    let v = json(&[
+        "check",
+        "pelican",
+        "--controller",
+        "pd-filtered-desired-gravity",
+    ]);
+    let names: Vec<&str> = v["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "diagonal",
+            "kp_positive",
+            "kv_positive",
+            "a_positive",
+            "b_positive",
+            "kp_exceeds_kg"
+        ]
+    );
+    for bad in [
+        &["check", "nosuch", "--controller", "pd"][..],
+        &["check", "pelican", "--controller", "nosuch"],
+        &["check", "pelican"],
+        &["check", "pelican", "--controller", "pd", "--ki", "1"],
+        &["check", "pelican", "--controller", "pd", "--kp", "1,2,3"],
+        &["check", "pelican", "--controller", "pd", "--gamma", "1"],
+        &[
+            "check",
+            "pelican",
+            "--controller",
+            "pd-feedforward",
+            "--gamma",
+            "-1",
+        ],
+        &["check", "pelican", "--controller", "pd", "--kp", "nan"],
+    ] {
+        let out = eldyn(bad);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}: {err}");
+        assert!(err.starts_with("error: "), "{bad:?}: {err}");
+        assert!(out.stdout.is_empty(), "{bad:?}");
+    }
+}
+
+#[test]
+fn an_arm_whose_lambda_min_is_not_certified_reports_it() {
+    let v = json(&[
+        "check",
+        "puma560",
+        "--controller",
+        "pid",
+        "--kp",
+        "100",
+        "--kv",
+        "20",
+        "--ki",
+        "1",
+    ]);
+    let c = condition(&v, "kv_bound");
+    assert_eq!(c["holds"], false);
+    assert_eq!(c["rhs"], serde_json::Value::Null, "+∞ in JSON");
+    assert!(
+        c["note"]
+            .as_str()
+            .unwrap()
+            .starts_with("λmin{M} is not certified positive"),
+        "{c}"
+    );
+    // 100 > the tight k_g of the Puma (48.6) but not the textbook's (275).
+    let k = condition(&v, "kp_exceeds_kg");
+    assert_eq!(k["holds"], true);
+    assert_eq!(k["textbook"]["holds"], false);
+}
