@@ -327,3 +327,57 @@ fn gravity_of_a_tree_can_be_set_by_the_generator_call() {
         Some(2)
     );
 }
+
+#[test]
+fn the_example_crates_arm_has_the_closed_form_inertia_and_current_bounds() {
+    // examples/arm-controller/arm.urdf: shoulder and elbow about y, links of 0.4 m, the
+    // upper arm (1.5 kg, I_yy 0.022) and the forearm (1 kg, I_yy 0.014) with their centres
+    // of mass at 0.2 m, a 0.5 kg load (I_yy 0.0005) at the end of the forearm.
+    // M depends on the elbow angle q3 = 0.8 only.
+    let q3: f64 = 0.8;
+    let out = eldyn(&[
+        "eval",
+        "examples/arm-controller/arm.urdf",
+        "--q",
+        "0.3,-0.5,0.8",
+        "--qd",
+        "0,0,0",
+        "--json",
+    ]);
+    let v = json(&out);
+    assert_eq!(
+        v["names"],
+        serde_json::json!(["turret", "shoulder", "elbow"])
+    );
+    let l1 = 0.4;
+    // (I_yy, m, distance from the elbow) of the bodies after the elbow.
+    let forearm = [(0.014, 1.0, 0.2), (0.0005, 0.5, 0.4)];
+    let m33: f64 = forearm.iter().map(|(i, m, r)| i + m * r * r).sum();
+    let m23: f64 = forearm
+        .iter()
+        .map(|(i, m, r)| i + m * (r * r + l1 * r * q3.cos()))
+        .sum();
+    let m22: f64 = 0.022
+        + 1.5 * 0.2 * 0.2
+        + forearm
+            .iter()
+            .map(|(i, m, r)| i + m * (l1 * l1 + r * r + 2.0 * l1 * r * q3.cos()))
+            .sum::<f64>();
+    assert!((num(&v["M"][2][2]) - m33).abs() < 1e-12, "{}", v["M"]);
+    assert!((num(&v["M"][1][2]) - m23).abs() < 1e-12, "{}", v["M"]);
+    assert!((num(&v["M"][1][1]) - m22).abs() < 1e-12, "{}", v["M"]);
+    // The turret does not couple with the planar joints in this symmetric arm.
+    assert!(num(&v["M"][0][1]).abs() < 1e-12 && num(&v["M"][0][2]).abs() < 1e-12);
+    // The bounds file shipped with the example matches its description.
+    let dir = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/arm-controller"
+    ));
+    let bytes = std::fs::read(dir.join("arm.urdf")).unwrap();
+    let stored = std::fs::read_to_string(dir.join("arm.bounds.toml")).unwrap();
+    let parsed = eldyn_codegen::bounds_file::parse(&stored, "arm.bounds.toml").unwrap();
+    assert_eq!(
+        parsed.provenance.hash,
+        eldyn_codegen::bounds_file::description_hash(&bytes)
+    );
+}
