@@ -30,7 +30,7 @@
 //!
 //! **Bound constants** (`Model::BOUNDS`, see [`BoundsMode`]) come from the description's
 //! `<stem>.bounds.toml` (written by `eldyn bounds <file> --write`, see
-//! [`bounds_file`](crate::bounds_file)) while its hash matches the description's bytes;
+//! [`bounds_file`]) while its hash matches the description's bytes;
 //! when it does not, the build warns and the model has no constants. Without a file, models
 //! of at most [`BUILD_TIME_BOUNDS_MAX_DOF`] coordinates are bounded at build time (cached
 //! with the output).

@@ -1,5 +1,5 @@
 //! Build-script support kept for existing callers: [`generate_dir`] is
-//! [`Builder`](crate::build::Builder) with one folder and the `robots.rs` registry.
+//! [`Builder`] with one folder and the `robots.rs` registry.
 
 use crate::build::Builder;
 use crate::diag::Diagnostic;

@@ -38,8 +38,8 @@ pub trait Model<const N: usize> {
     const NAME: &'static str;
     /// The generalized coordinates, in the order of every vector and matrix index.
     const COORDINATES: [Coordinate; N];
-    /// Certified bound constants of Properties 4.1–4.3, when they were derived at build
-    /// time.
+    /// Certified bound constants of Properties 4.1–4.3, when the generator had them (stored
+    /// beside the description by `eldyn bounds --write`, or derived at build time).
     const BOUNDS: Option<crate::Bounds> = None;
 
     /// Inertia matrix M(q), symmetric positive definite.
