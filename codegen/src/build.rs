@@ -322,6 +322,9 @@ impl Builder {
         files.retain(|(p, _)| seen.insert(p.clone()));
 
         let mut namer = Namer::new(&["find", "MODELS", "MODULE_NAMES", "SOURCES"]);
+        // The names given that are valid; a description whose name is rejected is still
+        // generated (under its automatic name) so that its own errors are reported too.
+        let mut named: Vec<(&Path, &str)> = Vec::new();
         for (path, name) in &self.module_names {
             let shown_path = shown(path);
             if !files.iter().any(|(p, _)| p == path) {
@@ -344,14 +347,15 @@ impl Builder {
                 ));
             } else {
                 namer.unique(name.clone());
+                named.push((path, name));
             }
         }
         let io_error = |path: &Path, e: std::io::Error| {
             Diagnostic::new(&path.display().to_string(), format!("cannot write: {e}"))
         };
         for (path, display) in files {
-            let module = match self.module_names.iter().find(|(p, _)| *p == path) {
-                Some((_, name)) => name.clone(),
+            let module = match named.iter().find(|(p, _)| *p == path) {
+                Some((_, name)) => name.to_string(),
                 None => {
                     let file = file_name(&path);
                     // The stem names the module; a second file with the same stem (say
