@@ -83,7 +83,7 @@ pub fn path_for(path: &Path) -> PathBuf {
                 && crate::DescriptionKind::of(Path::new(f)).is_some()
         });
     let first = siblings.min().unwrap_or_else(|| name.clone());
-    if first == name || first > name {
+    if first >= name {
         path.with_file_name(format!("{stem}{SUFFIX}"))
     } else {
         path.with_file_name(format!("{name}{SUFFIX}"))
@@ -130,9 +130,8 @@ fn number(x: f64) -> String {
     } else if x.is_infinite() {
         if x > 0.0 { "inf" } else { "-inf" }.to_string()
     } else {
-        let s = format!("{x:?}");
-        // `1e-5` is valid TOML; `1e21` needs no fraction either. Keep Rust's form.
-        s
+        // Rust's shortest round-trip form is valid TOML (`0.5`, `1e-5`, `1e21`).
+        format!("{x:?}")
     }
 }
 

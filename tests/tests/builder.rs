@@ -88,11 +88,9 @@ fn an_option_that_changes_the_output_regenerates_it() {
     };
     let off = build(BoundsMode::Off);
     assert!(!off.modules[0].has_bounds);
-    assert_eq!(
-        off.rerun_if_changed,
-        [file.clone()],
-        "Off reads no bounds file"
-    );
+    // Off reads no bounds file.
+    assert_eq!(off.rerun_if_changed.len(), 1);
+    assert_eq!(off.rerun_if_changed[0], file);
     let on = build(BoundsMode::Stored);
     assert!(on.modules[0].has_bounds);
     assert_eq!(on.written, [out.join("pelican.rs")]);
