@@ -27,10 +27,7 @@ fn descriptions() -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .expect("descriptions directory")
         .map(|e| e.expect("entry").path())
-        .filter(|p| {
-            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            name.ends_with(".toml") || name.ends_with(".urdf")
-        })
+        .filter(|p| eldyn_codegen::DescriptionKind::of(p).is_some())
         .collect();
     files.sort();
     files

@@ -34,8 +34,9 @@ fn descriptions() -> Vec<PathBuf> {
         .expect("descriptions directory")
         .map(|e| e.expect("entry").path())
         .filter(|p| {
-            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            name.ends_with(".toml") && !name.ends_with(".dh.toml")
+            // Lagrangian descriptions (not DH tables, not stored bounds).
+            eldyn_codegen::DescriptionKind::of(p)
+                == Some(eldyn_codegen::DescriptionKind::Lagrangian)
         })
         .collect();
     files.sort();

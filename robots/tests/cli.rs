@@ -381,3 +381,37 @@ fn the_example_crates_arm_has_the_closed_form_inertia_and_current_bounds() {
         eldyn_codegen::bounds_file::description_hash(&bytes)
     );
 }
+
+#[test]
+fn bounds_write_stores_the_constants_beside_the_description() {
+    let dir = std::env::temp_dir().join(format!("eldyn-cli-bounds-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/descriptions"));
+    std::fs::copy(root.join("pendulum.toml"), dir.join("pendulum.toml")).unwrap();
+    let file = dir.join("pendulum.toml");
+    let out = eldyn(&["bounds", file.to_str().unwrap(), "--write"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("wrote ") && err.contains("pendulum.bounds.toml"),
+        "{err}"
+    );
+    // The same description gives the same bytes as the committed file.
+    assert_eq!(
+        std::fs::read_to_string(dir.join("pendulum.bounds.toml")).unwrap(),
+        std::fs::read_to_string(root.join("pendulum.bounds.toml")).unwrap()
+    );
+    for bad in [&["--method", "textbook"][..], &["--qd-max", "1"]] {
+        let mut args = vec!["bounds", file.to_str().unwrap(), "--write"];
+        args.extend_from_slice(bad);
+        let out = eldyn(&args);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: --write"));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
