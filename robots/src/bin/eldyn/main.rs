@@ -48,7 +48,8 @@ COMMANDS:
                 kv 20), λ 60, a = b = 50. Reference: the §5.4 trajectory
                 on the Pelican, else the middle of the limits (0 without limits);
                 q(0) = 0 (or the middle of limits excluding 0), q̇(0) = 0. Unactuated
-                coordinates get zero torque.
+                coordinates get zero torque. The law's tuning verdict (as eldyn check
+                gives it) is printed as one line on standard error before the run.
     check       every tuning condition the runtime knows for the law (PD §6.2, PD +
                 g(q_d) §8, PID §9.4, PD + feedforward (12.9)–(12.13), P\"D\" Ch. 13) on the
                 gains (parsed as by simulate) and the robot's certified bound constants:
