@@ -79,7 +79,6 @@ fn a_changed_description_makes_its_bounds_file_stale() {
         !text.contains("const BOUNDS"),
         "BOUNDS stays the trait's None"
     );
-    // `compile` prints the warning for cargo and the bounds file as an input.
     let _ = std::fs::remove_dir_all(&dir);
 }
 
