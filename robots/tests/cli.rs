@@ -446,3 +446,91 @@ fn regressor_errors_are_located_and_exit_2() {
         assert!(!err.contains("panicked"));
     }
 }
+
+#[test]
+fn the_example_crates_arm_has_the_closed_form_inertia_and_current_bounds() {
+    // examples/arm-controller/arm.urdf: shoulder and elbow about y, links of 0.4 m, the
+    // upper arm (1.5 kg, I_yy 0.022) and the forearm (1 kg, I_yy 0.014) with their centres
+    // of mass at 0.2 m, a 0.5 kg load (I_yy 0.0005) at the end of the forearm.
+    // M depends on the elbow angle q3 = 0.8 only.
+    let q3: f64 = 0.8;
+    let out = eldyn(&[
+        "eval",
+        "examples/arm-controller/arm.urdf",
+        "--q",
+        "0.3,-0.5,0.8",
+        "--qd",
+        "0,0,0",
+        "--json",
+    ]);
+    let v = json(&out);
+    assert_eq!(
+        v["names"],
+        serde_json::json!(["turret", "shoulder", "elbow"])
+    );
+    let l1 = 0.4;
+    // (I_yy, m, distance from the elbow) of the bodies after the elbow.
+    let forearm = [(0.014, 1.0, 0.2), (0.0005, 0.5, 0.4)];
+    let m33: f64 = forearm.iter().map(|(i, m, r)| i + m * r * r).sum();
+    let m23: f64 = forearm
+        .iter()
+        .map(|(i, m, r)| i + m * (r * r + l1 * r * q3.cos()))
+        .sum();
+    let m22: f64 = 0.022
+        + 1.5 * 0.2 * 0.2
+        + forearm
+            .iter()
+            .map(|(i, m, r)| i + m * (l1 * l1 + r * r + 2.0 * l1 * r * q3.cos()))
+            .sum::<f64>();
+    assert!((num(&v["M"][2][2]) - m33).abs() < 1e-12, "{}", v["M"]);
+    assert!((num(&v["M"][1][2]) - m23).abs() < 1e-12, "{}", v["M"]);
+    assert!((num(&v["M"][1][1]) - m22).abs() < 1e-12, "{}", v["M"]);
+    // The turret does not couple with the planar joints in this symmetric arm.
+    assert!(num(&v["M"][0][1]).abs() < 1e-12 && num(&v["M"][0][2]).abs() < 1e-12);
+    // The bounds file shipped with the example matches its description.
+    let dir = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/arm-controller"
+    ));
+    let bytes = std::fs::read(dir.join("arm.urdf")).unwrap();
+    let stored = std::fs::read_to_string(dir.join("arm.bounds.toml")).unwrap();
+    let parsed = eldyn_codegen::bounds_file::parse(&stored, "arm.bounds.toml").unwrap();
+    assert_eq!(
+        parsed.provenance.hash,
+        eldyn_codegen::bounds_file::description_hash(&bytes)
+    );
+}
+
+#[test]
+fn bounds_write_stores_the_constants_beside_the_description() {
+    let dir = std::env::temp_dir().join(format!("eldyn-cli-bounds-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/descriptions"));
+    std::fs::copy(root.join("pendulum.toml"), dir.join("pendulum.toml")).unwrap();
+    let file = dir.join("pendulum.toml");
+    let out = eldyn(&["bounds", file.to_str().unwrap(), "--write"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("wrote ") && err.contains("pendulum.bounds.toml"),
+        "{err}"
+    );
+    // The same description gives the same bytes as the committed file.
+    assert_eq!(
+        std::fs::read_to_string(dir.join("pendulum.bounds.toml")).unwrap(),
+        std::fs::read_to_string(root.join("pendulum.bounds.toml")).unwrap()
+    );
+    for bad in [&["--method", "textbook"][..], &["--qd-max", "1"]] {
+        let mut args = vec!["bounds", file.to_str().unwrap(), "--write"];
+        args.extend_from_slice(bad);
+        let out = eldyn(&args);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: --write"));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

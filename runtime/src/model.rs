@@ -38,8 +38,8 @@ pub trait Model<const N: usize> {
     const NAME: &'static str;
     /// The generalized coordinates, in the order of every vector and matrix index.
     const COORDINATES: [Coordinate; N];
-    /// Certified bound constants of Properties 4.1–4.3, when they were derived at build
-    /// time.
+    /// Certified bound constants of Properties 4.1–4.3, when the generator had them (stored
+    /// beside the description by `eldyn bounds --write`, or derived at build time).
     const BOUNDS: Option<crate::Bounds> = None;
     /// Whether M(q) is symmetric (true for every Lagrangian model). Explicit-form models
     /// such as the actuator-scaled M̄ = K⁻¹M of a motor-driven arm may not be; forward
