@@ -106,3 +106,53 @@ fn regressor_and_parametric_functions_do_not_allocate() {
         ur5
     );
 }
+
+/// 20 s of each adaptive law of Part IV in closed loop on the generated Pelican.
+#[test]
+fn adaptive_laws_run_without_allocating() {
+    use eldyn_runtime::control::{diag, AdaptiveGravity, AdaptiveSlotineLi};
+    use eldyn_runtime::nalgebra::Vector2;
+    use eldyn_runtime::trajectory::{Constant, SmoothSine};
+    use eldyn_runtime::{simulate_closed_loop, SimConfig, State};
+    let pelican = eldyn_robots::pelican::Pelican;
+    let mut slotine = AdaptiveSlotineLi::new(
+        pelican,
+        diag([200.0, 150.0]),
+        diag([3.0, 3.0]),
+        diag([0.004, 0.004, 1.6]),
+        SVector::zeros(),
+    )
+    .unwrap();
+    let mut gravity = AdaptiveGravity::new(
+        pelican,
+        diag([30.0, 30.0]),
+        diag([7.0, 3.0]),
+        diag([1.0, 10.0, 500.0]),
+        0.12,
+        SVector::zeros(),
+    )
+    .unwrap();
+    let start = State::at_rest(Vector2::zeros());
+    let config = SimConfig::new(1e-3, 20_000);
+    let (count, ok) = allocations(|| {
+        let a = simulate_closed_loop(
+            &pelican,
+            &mut slotine,
+            &SmoothSine::pelican(),
+            &start,
+            &config,
+            &mut |_| {},
+        );
+        let b = simulate_closed_loop(
+            &pelican,
+            &mut gravity,
+            &Constant(Vector2::new(0.3, 0.1)),
+            &start,
+            &config,
+            &mut |_| {},
+        );
+        a.is_ok() && b.is_ok()
+    });
+    assert!(ok);
+    assert_eq!(count, 0, "the adaptive runs allocated {count} times");
+}

@@ -1,5 +1,6 @@
 //! Joint-space controllers of Kelly, Santibáñez & Loría, *Control of Robot Manipulators
-//! in Joint Space* (Parts II–III and Ch. 13), generic over any [`Model`](crate::Model).
+//! in Joint Space* (Parts II–IV), generic over any [`Model`](crate::Model); the adaptive
+//! laws of Part IV over a [`LinearModel`](crate::LinearModel).
 //!
 //! Sign convention: q̃ = q_d − q and q̃̇ = q̇_d − q̇.
 //!
@@ -19,6 +20,7 @@ use crate::error::{all_finite, DynamicsError};
 use crate::integrate::OdeState;
 pub use crate::trajectory::Reference;
 
+pub mod adaptive;
 pub mod compensation;
 pub mod computed_torque;
 pub mod equilibrium;
@@ -28,6 +30,7 @@ pub mod pd;
 pub mod pid;
 pub mod tuning;
 
+pub use adaptive::{AdaptiveGravity, AdaptiveSlotineLi};
 pub use compensation::{PdPlus, SlotineLi};
 pub use computed_torque::{ComputedTorque, ComputedTorquePlus};
 pub use feedforward::{Feedforward, PdFeedforward};

@@ -324,3 +324,62 @@ pub fn filtered_pd<const N: usize>(
         holds,
     }
 }
+
+/// Verdict of the Ch. 15 design conditions for PD with adaptive desired gravity
+/// compensation ([`AdaptiveGravity`](super::AdaptiveGravity)), with the auxiliary constants
+/// ε₂ = 2ε₁/(ε₁ − 2) (15.12) and 2λ_min{K_p}/k_g > ε₁ > 2 (15.13). The constants
+/// λ_Max{M}, k_C1 and k_g must hold uniformly over the parameter set Ω (§15.1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveGravityVerdict {
+    /// C.1: λ_min{K_p} > k_g.
+    pub c1: Inequality,
+    /// (15.13), upper side: 2λ_min{K_p}/k_g > ε₁.
+    pub eps1_upper: Inequality,
+    /// (15.13), lower side: ε₁ > 2.
+    pub eps1_lower: Inequality,
+    /// ε₂ of (15.12).
+    pub eps2: f64,
+    /// C.2: √(2λ_min{K_p}/(ε₂ λ_Max{M})) > ε₀.
+    pub c2: Inequality,
+    /// C.3: 2λ_min{K_v}[λ_min{K_p} − k_g]/λ²_Max{K_v} > ε₀.
+    pub c3: Inequality,
+    /// C.4: λ_min{K_v}/(2[k_C1 + 2λ_Max{M}]) > ε₀.
+    pub c4: Inequality,
+    /// Every condition holds.
+    pub holds: bool,
+}
+
+/// The Ch. 15 conditions C.1–C.4 and (15.12)–(15.13) for gains `kp`, `kv`, the adaptation
+/// weight `eps0` and the auxiliary `eps1`, with λ_Max{M} = `b.lambda_max_m`, k_C1 = `b.k_c1`
+/// and k_g = `b.k_g`. Ex. 15.2 (K_p = 30 I, K_v = diag(7, 3), ε₁ = 2.01, λ_Max 0.475, k_C1
+/// 0.0862584, k_g 28.99017) gives C.2 0.56055, C.3 0.12367, C.4 1.44788.
+pub fn adaptive_gravity<const N: usize>(
+    kp: &SMatrix<f64, N, N>,
+    kv: &SMatrix<f64, N, N>,
+    eps0: f64,
+    eps1: f64,
+    b: &ModelBounds,
+) -> AdaptiveGravityVerdict {
+    let (kp_min, _) = symmetric_eigen_range(kp);
+    let (kv_min, kv_max) = symmetric_eigen_range(kv);
+    let eps2 = 2.0 * eps1 / (eps1 - 2.0);
+    let c1 = Inequality::greater(kp_min, b.k_g);
+    let eps1_upper = Inequality::greater(2.0 * kp_min / b.k_g, eps1);
+    let eps1_lower = Inequality::greater(eps1, 2.0);
+    let c2 = Inequality::greater(math::sqrt(2.0 * kp_min / (eps2 * b.lambda_max_m)), eps0);
+    let c3 = Inequality::greater(2.0 * kv_min * (kp_min - b.k_g) / (kv_max * kv_max), eps0);
+    let c4 = Inequality::greater(kv_min / (2.0 * (b.k_c1 + 2.0 * b.lambda_max_m)), eps0);
+    let holds = [c1, eps1_upper, eps1_lower, c2, c3, c4]
+        .iter()
+        .all(|i| i.holds);
+    AdaptiveGravityVerdict {
+        c1,
+        eps1_upper,
+        eps1_lower,
+        eps2,
+        c2,
+        c3,
+        c4,
+        holds,
+    }
+}

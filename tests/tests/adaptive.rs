@@ -1,0 +1,285 @@
+//! The adaptive laws of Part IV on the generated Pelican with unknown {m2, I2, lc2}
+//! (θ of Ex. 14.7, here in the order [m2 lc2² + I2, m2 lc2, m2]): the numbers of the
+//! digest's ideal-model simulations of Ex. 15.2 and Ex. 16.3, the design conditions of
+//! Ch. 15, the Lyapunov function of Ch. 16, and convergence on the pendulum of Ex. 16.1
+//! and the Cartesian robot of Problem 16.4.
+
+use eldyn_robots::pelican::Pelican;
+use eldyn_runtime::control::tuning::{adaptive_gravity, ModelBounds};
+use eldyn_runtime::control::{diag, AdaptiveGravity, AdaptiveSlotineLi, Controller, Measured};
+use eldyn_runtime::nalgebra::{SMatrix, SVector, Vector2, Vector3};
+use eldyn_runtime::trajectory::{Constant, SmoothSine};
+use eldyn_runtime::{simulate_closed_loop, LinearModel, SimConfig, State};
+
+/// Agreement to three significant digits.
+fn three_digits(x: f64, expected: f64) -> bool {
+    (x - expected).abs() <= 5e-3 * expected.abs()
+}
+
+fn ex15_2(eps0: f64, t_end: f64) -> (State<2>, SVector<f64, 3>) {
+    use std::f64::consts::PI;
+    let qd = Vector2::new(PI / 10.0, PI / 30.0);
+    // Γ = diag(500, 10) on (m2, m2 lc2); the column of m2 lc2² + I2 in Φ_g is zero, so its
+    // weight does not matter.
+    let gamma = diag([1.0, 10.0, 500.0]);
+    let mut law = AdaptiveGravity::new(
+        Pelican,
+        diag([30.0, 30.0]),
+        diag([7.0, 3.0]),
+        gamma,
+        eps0,
+        SVector::zeros(),
+    )
+    .unwrap();
+    let steps = (t_end / 1e-3).round() as usize;
+    let end = simulate_closed_loop(
+        &Pelican,
+        &mut law,
+        &Constant(qd),
+        &State::at_rest(Vector2::zeros()),
+        &SimConfig::new(1e-3, steps),
+        &mut |_| {},
+    )
+    .unwrap();
+    let e = State {
+        q: qd - end.q,
+        qd: end.qd,
+    };
+    (e, law.state())
+}
+
+#[test]
+fn example_15_2_reaches_the_digest_values() {
+    let params = <Pelican as LinearModel<2, 3>>::PARAMETERS;
+    assert_eq!(params[2].formula, "m2");
+    assert_eq!(params[1].formula, "lc2*m2");
+    let (e, theta) = ex15_2(0.12, 50.0);
+    assert!(three_digits(e.q[0], 1.711e-3), "q̃₁(50) = {:e}", e.q[0]);
+    assert!(three_digits(e.q[1], 3.28e-5), "q̃₂(50) = {:e}", e.q[1]);
+    assert!(three_digits(theta[2], 1.95969), "θ̂(m2) = {}", theta[2]);
+    assert!(three_digits(theta[1], 0.046435), "θ̂(m2 lc2) = {}", theta[1]);
+    // The estimate of m2 lc2² + I2 is never excited: Φ_g has no such column.
+    assert_eq!(theta[0], 0.0);
+}
+
+#[test]
+fn example_15_2_with_eps0_5_converges_to_the_true_parameters() {
+    let (e, theta) = ex15_2(5.0, 5.0);
+    assert!(e.q.norm() < 1e-9, "q̃(5) = {:e}", e.q.norm());
+    let (_, theta_long) = ex15_2(5.0, 20.0);
+    assert!((theta_long[2] - 2.0458).abs() < 1e-6, "{}", theta_long[2]);
+    assert!(
+        (theta_long[1] - 0.04684882).abs() < 1e-8,
+        "{}",
+        theta_long[1]
+    );
+    assert!(theta[2].is_finite());
+}
+
+/// C.2–C.4 from the book's printed constants of Ex. 15.2 (λ_Max 0.475, k_C1 0.086,
+/// k_g 28.99): 0.56055, 0.12367, 1.44788. With the unrounded values of the book's own
+/// formulas (k_C1 0.0862584, k_g 28.99017) C.3 is 0.123653 and C.4 1.447515.
+#[test]
+fn example_15_2_conditions_reproduce_the_book() {
+    let mut b = ModelBounds {
+        lambda_max_m: 0.475,
+        k_c1: 0.086,
+        k_g: 28.99,
+        ..ModelBounds::default()
+    };
+    let v = adaptive_gravity(&diag([30.0, 30.0]), &diag([7.0, 3.0]), 0.12, 2.01, &b);
+    assert!((v.eps2 - 402.0).abs() < 1e-9);
+    assert!((v.c2.value - 0.56055).abs() < 5e-6, "C.2 {}", v.c2.value);
+    assert!((v.c3.value - 0.12367).abs() < 5e-6, "C.3 {}", v.c3.value);
+    assert!((v.c4.value - 1.44788).abs() < 5e-6, "C.4 {}", v.c4.value);
+    assert!(v.holds);
+    b.k_g = 28.99017;
+    b.k_c1 = 0.0862584;
+    let v = adaptive_gravity(&diag([30.0, 30.0]), &diag([7.0, 3.0]), 0.12, 2.01, &b);
+    assert!((v.c3.value - 0.123653).abs() < 5e-7, "C.3 {}", v.c3.value);
+    assert!((v.c4.value - 1.447515).abs() < 5e-7, "C.4 {}", v.c4.value);
+    assert!((v.c2.value - 0.56055).abs() < 5e-6 && v.holds);
+    // ε₀ = 5, the book's second experiment, violates C.2 and C.3 on purpose.
+    let v = adaptive_gravity(&diag([30.0, 30.0]), &diag([7.0, 3.0]), 5.0, 2.01, &b);
+    assert!(!v.c2.holds && !v.c3.holds && !v.holds);
+}
+
+#[test]
+fn example_16_3_reaches_the_digest_values_and_v_never_increases() {
+    let theta_true = <Pelican as LinearModel<2, 3>>::theta(&Pelican);
+    // Γ = diag(1.6, 0.004, 0.004) on (m2, m2 lc2, m2 lc2² + I2).
+    let mut law = AdaptiveSlotineLi::new(
+        Pelican,
+        diag([200.0, 150.0]),
+        diag([3.0, 3.0]),
+        diag([0.004, 0.004, 1.6]),
+        SVector::zeros(),
+    )
+    .unwrap();
+    let reference_law = law;
+    let trajectory = SmoothSine::pelican();
+    let (mut max_window, mut integral) = (Vector2::<f64>::zeros(), 0.0);
+    let mut previous: Option<(f64, f64)> = None;
+    let mut v_prev = f64::INFINITY;
+    let mut v0 = None;
+    let h = 1e-3;
+    let end = simulate_closed_loop(
+        &Pelican,
+        &mut law,
+        &trajectory,
+        &State::at_rest(Vector2::zeros()),
+        &SimConfig::new(h, 20_000),
+        &mut |s| {
+            let e = s.reference.q - s.state.q;
+            if s.t >= 10.0 - 1e-9 {
+                max_window = max_window.zip_map(&e, |m, x| m.max(x.abs()));
+            }
+            let e2 = e.norm_squared();
+            if let Some((t0, f0)) = previous {
+                integral += 0.5 * (s.t - t0) * (f0 + e2);
+            }
+            previous = Some((s.t, e2));
+            let m = Measured::new(s.state.q, s.state.qd);
+            let v = reference_law
+                .lyapunov(s.controller_state, &theta_true, &m, s.reference)
+                .unwrap();
+            v0.get_or_insert(v);
+            assert!(
+                v <= v_prev + 1e-9 * v0.unwrap(),
+                "V grew at t = {}: {v} > {v_prev}",
+                s.t
+            );
+            v_prev = v;
+        },
+    )
+    .unwrap();
+    let theta = law.state();
+    assert!(three_digits(theta[2], 2.04132), "θ̂(m2) = {}", theta[2]);
+    assert!(three_digits(theta[1], 0.046661), "θ̂(m2 lc2) = {}", theta[1]);
+    assert!(
+        three_digits(theta[0], 0.009873),
+        "θ̂(m2 lc2² + I2) = {}",
+        theta[0]
+    );
+    let qd20 = eldyn_runtime::Trajectory::reference(&trajectory, 20.0);
+    let e = qd20.q - end.q;
+    assert!(three_digits(e[0].abs(), 1.11e-4), "q̃₁(20) = {:e}", e[0]);
+    assert!(three_digits(e[1].abs(), 1.35e-4), "q̃₂(20) = {:e}", e[1]);
+    assert!(
+        three_digits(max_window[0], 3.12e-4),
+        "max |q̃₁| = {:e}",
+        max_window[0]
+    );
+    assert!(
+        three_digits(max_window[1], 4.77e-4),
+        "max |q̃₂| = {:e}",
+        max_window[1]
+    );
+    // ∫₀²⁰‖q̃‖² dt below the Lyapunov bound V₀/λ_min{ΛᵀK_vΛ}.
+    assert!(three_digits(integral, 1.2303e-4), "∫‖q̃‖² = {integral:e}");
+    let v0 = v0.unwrap();
+    assert!((v0 - 1.60233).abs() < 5e-5, "V₀ = {v0}");
+    let bound = v0 / 7500.0;
+    assert!(integral < bound && (bound - 2.1364e-4).abs() < 1e-8);
+}
+
+/// Ex. 16.1 and Problem 16.4 from a wrong θ̂(0): the tracking error goes to zero.
+#[test]
+fn pendulum_and_cartesian_robot_converge_from_a_wrong_estimate() {
+    use eldyn_tests::generated::{ex16_1_pendulum as pend, p16_4_cartesian as cart};
+    let sine1 = SmoothSine {
+        b: SVector::<f64, 1>::new(0.3),
+        c: SVector::<f64, 1>::new(0.5),
+        omega: SVector::<f64, 1>::new(2.0),
+        alpha: 2.0,
+    };
+    let mut law = AdaptiveSlotineLi::new(
+        pend::HANDLE.0,
+        SMatrix::<f64, 1, 1>::new(20.0),
+        SMatrix::<f64, 1, 1>::new(4.0),
+        SMatrix::<f64, 1, 1>::new(2.0),
+        SVector::<f64, 1>::new(3.0 * pend::J),
+    )
+    .unwrap();
+    let mut late = 0.0f64;
+    let end = simulate_closed_loop(
+        &pend::HANDLE.0,
+        &mut law,
+        &sine1,
+        &State::at_rest(SVector::<f64, 1>::zeros()),
+        &SimConfig::new(1e-3, 30_000),
+        &mut |s| {
+            if s.t > 25.0 {
+                late = late.max((s.reference.q - s.state.q).norm());
+            }
+        },
+    )
+    .unwrap();
+    assert!(late < 1e-3, "pendulum: max |q̃| on [25, 30] s = {late:e}");
+    assert!(end.q[0].is_finite());
+
+    let sine2 = SmoothSine {
+        b: Vector2::new(0.5, 0.5),
+        c: Vector2::new(0.3, 0.3),
+        omega: Vector2::new(3.0, 4.0),
+        alpha: 2.0,
+    };
+    let theta0 = Vector3::new(0.0, 1.0, 1.0);
+    let mut law = AdaptiveSlotineLi::new(
+        cart::HANDLE.0,
+        diag([50.0, 50.0]),
+        diag([10.0, 10.0]),
+        diag([100.0, 20.0, 20.0]),
+        theta0,
+    )
+    .unwrap();
+    let mut late = 0.0f64;
+    simulate_closed_loop(
+        &cart::HANDLE.0,
+        &mut law,
+        &sine2,
+        &State::at_rest(Vector2::new(0.5, 0.5)),
+        &SimConfig::new(1e-3, 60_000),
+        &mut |s| {
+            if s.t > 55.0 {
+                late = late.max((s.reference.q - s.state.q).norm());
+            }
+        },
+    )
+    .unwrap();
+    assert!(
+        late < 1e-3,
+        "Cartesian robot: max |q̃| on [55, 60] s = {late:e}"
+    );
+}
+
+#[test]
+fn gains_must_be_symmetric_positive_definite() {
+    let bad = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 0.0, 1.0);
+    assert!(AdaptiveSlotineLi::new(
+        Pelican,
+        bad,
+        diag([3.0, 3.0]),
+        diag([1.0, 1.0, 1.0]),
+        SVector::zeros()
+    )
+    .is_err());
+    assert!(AdaptiveGravity::new(
+        Pelican,
+        diag([30.0, 30.0]),
+        diag([7.0, 3.0]),
+        diag([1.0, -1.0, 1.0]),
+        0.1,
+        SVector::zeros()
+    )
+    .is_err());
+    assert!(AdaptiveGravity::new(
+        Pelican,
+        diag([30.0, 30.0]),
+        diag([7.0, 3.0]),
+        diag([1.0, 1.0, 1.0]),
+        0.0,
+        SVector::zeros()
+    )
+    .is_err());
+}
