@@ -77,6 +77,8 @@ pub struct GeneratedModule {
     pub type_name: String,
     /// Whether the module carries `BOUNDS`.
     pub has_bounds: bool,
+    /// Whether the module implements `LinearModel` (some parameter is unknown).
+    pub has_linear: bool,
 }
 
 /// What [`Builder::generate`] did.
@@ -382,6 +384,7 @@ impl Builder {
                         path,
                         type_name,
                         has_bounds: text.contains("const BOUNDS: Option"),
+                        has_linear: text.contains("impl ::eldyn_runtime::LinearModel<N, P>"),
                     });
                 }
                 Err(d) => errors.push(d),
@@ -603,6 +606,19 @@ fn index(modules: &[GeneratedModule]) -> String {
         "/// `with_model!(name, f(args…))` calls `f(model, args…)` with the typed model of the\n\
          /// bundled module `name` and returns `Some(result)`, or `None` for an unknown name.\n\
          #[macro_export]\nmacro_rules! with_model {{\n    ($name:expr, $f:ident($($arg:expr),* $(,)?)) => {{\n        match $name {{\n{arms}            _ => ::core::option::Option::None,\n        }}\n    }};\n}}"
+    );
+    // The same for the modules with a linear parameterization, with N and P explicit.
+    let linear_arms: String = modules
+        .iter()
+        .filter(|m| m.has_linear)
+        .map(|m| format!("            {:?} => ::core::option::Option::Some($f::<$crate::{}::{}, {{ $crate::{}::N }}, {{ $crate::{}::P }}>($crate::{}::{} $(, $arg)*)),\n", m.module, m.module, m.type_name, m.module, m.module, m.module, m.type_name))
+        .collect();
+    let _ = writeln!(
+        s,
+        "/// `with_linear_model!(name, f(args…))` calls `f::<M, N, P>(model, args…)` with the\n\
+         /// typed model of the bundled module `name` when it implements `LinearModel<N, P>`,\n\
+         /// and returns `Some(result)`; `None` for an unknown name or a model without one.\n\
+         #[macro_export]\nmacro_rules! with_linear_model {{\n    ($name:expr, $f:ident($($arg:expr),* $(,)?)) => {{\n        match $name {{\n{linear_arms}            _ => ::core::option::Option::None,\n        }}\n    }};\n}}"
     );
     s
 }

@@ -734,3 +734,141 @@ fn sampled_pid_approaches_the_continuous_law() {
     assert_near(&sampled, &continuous, 1e-3, "sampled every 2 ms");
     assert_ne!(sampled, continuous, "the zero-order hold is really used");
 }
+
+/// Agreement to three significant digits.
+fn three_digits(x: f64, expected: f64) -> bool {
+    (x - expected).abs() <= 5e-3 * expected.abs()
+}
+
+/// `eldyn simulate pelican --controller adaptive-slotine-li --t-end 20 --window 10,20 --json`
+/// prints the Ex. 16.3 figures of the digest's ideal-model simulation with the book's
+/// default gains; θ̂ is in the order of `eldyn regressor pelican`.
+#[test]
+fn adaptive_slotine_li_reproduces_example_16_3() {
+    let v = summary(&[
+        "pelican",
+        "--controller",
+        "adaptive-slotine-li",
+        "--t-end",
+        "20",
+        "--window",
+        "10,20",
+    ]);
+    let theta = numbers(&v, "theta_hat");
+    assert_eq!(theta.len(), 3);
+    // [m2 lc2² + I2, m2 lc2, m2]
+    for (x, e) in theta.iter().zip([0.009873, 0.046661, 2.04132]) {
+        assert!(three_digits(*x, e), "θ̂ {theta:?}");
+    }
+    let fin = numbers(&v, "final_error");
+    assert!(
+        three_digits(fin[0].abs(), 1.11e-4) && three_digits(fin[1].abs(), 1.35e-4),
+        "{fin:?}"
+    );
+    let w = &v["window"];
+    assert_eq!(w["from"], 10.0);
+    assert_eq!(w["to"], 20.0);
+    let max = numbers(w, "max");
+    let min = numbers(w, "min");
+    let rms = numbers(w, "rms");
+    let peak: Vec<f64> = max
+        .iter()
+        .zip(&min)
+        .map(|(a, b)| a.abs().max(b.abs()))
+        .collect();
+    assert!(
+        three_digits(peak[0], 3.12e-4) && three_digits(peak[1], 4.77e-4),
+        "{peak:?}"
+    );
+    for i in 0..2 {
+        assert!(min[i] < 0.0 && max[i] > 0.0 && rms[i] > 0.0 && rms[i] < peak[i]);
+    }
+}
+
+/// Ex. 15.2 with the book's defaults (q_d = (π/10, π/30), ε₀ = 0.12).
+#[test]
+fn adaptive_gravity_reproduces_example_15_2() {
+    let v = summary(&[
+        "pelican",
+        "--controller",
+        "adaptive-gravity",
+        "--t-end",
+        "50",
+    ]);
+    let theta = numbers(&v, "theta_hat");
+    assert!(
+        three_digits(theta[2], 1.95969) && three_digits(theta[1], 0.046435),
+        "{theta:?}"
+    );
+    let fin = numbers(&v, "final_error");
+    assert!(
+        three_digits(fin[0], 1.711e-3) && three_digits(fin[1], 3.28e-5),
+        "{fin:?}"
+    );
+    assert!(v.get("window").is_none());
+}
+
+/// `--window` works for every law, and bad values are refused.
+#[test]
+fn window_statistics_for_any_law_and_errors() {
+    let v = summary(&[
+        "pelican",
+        "--controller",
+        "pd-gravity",
+        "--t-end",
+        "2",
+        "--window",
+        "1,2",
+    ]);
+    let max = numbers(&v["window"], "max");
+    let all = numbers(&v, "max_error");
+    assert!(max[0] <= all[0] + 1e-15 && max[0] > 0.0);
+    assert!(v.get("theta_hat").is_none());
+    for (args, expect) in [
+        (
+            &["pelican", "--controller", "pd", "--window", "3,1"][..],
+            "--window",
+        ),
+        (
+            &[
+                "pelican",
+                "--controller",
+                "pd",
+                "--t-end",
+                "1",
+                "--window",
+                "0,2",
+            ][..],
+            "--window",
+        ),
+        (
+            &["pelican", "--controller", "pd", "--gamma", "1"][..],
+            "--gamma is not a gain of `pd`",
+        ),
+        (
+            &[
+                "pelican",
+                "--controller",
+                "adaptive-slotine-li",
+                "--gamma",
+                "1,2",
+            ][..],
+            "--gamma: expected 1 or 3 values",
+        ),
+        (
+            &[
+                "pelican",
+                "--controller",
+                "adaptive-slotine-li",
+                "--gamma",
+                "-1",
+            ][..],
+            "positive",
+        ),
+    ] {
+        let out = simulate(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}

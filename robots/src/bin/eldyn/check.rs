@@ -266,9 +266,13 @@ pub fn conditions<M: Model<N>, const N: usize>(
             | Law::SlotineLi
             | Law::PdPlus
             | Law::Feedforward
+            | Law::AdaptiveSlotineLi
     );
     if !uses_bounds {
         return Checked::NoConditions;
+    }
+    if law == Law::AdaptiveGravity {
+        return Checked::NoBounds("C.1–C.4 of Ch. 15 need λ_Max{M}, k_C1 and k_g uniformly over the parameter set Ω, which the stored constants (at the description's parameters) are not; evaluate them with eldyn_runtime::control::tuning::adaptive_gravity");
     }
     let Some(bounds) = M::BOUNDS else {
         return Checked::NoBounds("the model has no certified bound constants (Model::BOUNDS is None): run `eldyn bounds <description> --write` and rebuild");

@@ -22,6 +22,7 @@ USAGE:
     eldyn simulate <robot> --controller <law> [--kp K] [--kv K] [--ki K] [--lambda λ]
                    [--a A] [--b B] [--qd a,b,… | --trajectory textbook] [--q0 a,b,…]
                    [--t-end 10] [--dt 1e-3] [--sample-period T] [--torque-limit L]
+                   [--gamma Γ] [--theta0 θ] [--eps0 ε] [--window FROM,TO]
                    [--every K] [--csv out.csv] [--plot out.svg] [--json]
     eldyn check <robot> --controller <law> [--kp K] [--kv K] [--ki K] [--a A] [--b B]
                 [--q0 a,b,…] [--gamma γ --qd-max X --qdd-max Y] [--json]
@@ -45,7 +46,10 @@ COMMANDS:
                 pd-desired-gravity, pid, pid-modified, computed-torque,
                 computed-torque-plus (--lambda), slotine-li, pd-plus, feedforward,
                 pd-feedforward, pd-filtered-gravity, pd-filtered-desired-gravity (P\"D\",
-                no velocity measured; filter --a, --b). Gains: one number (times I) or
+                no velocity measured; filter --a, --b), adaptive-gravity (--eps0) and
+                adaptive-slotine-li (Part IV: --gamma, --theta0; the summary adds θ̂).
+                --window FROM,TO adds the max, min and RMS of q̃ over that window.
+                Gains: one number (times I) or
                 one per coordinate; defaults are the textbook's on the Pelican, else
                 kp = 100·M_ii(q0), kv = 20·M_ii, ki = 10·M_ii (computed torque: kp 100,
                 kv 20), λ 60, a = b = 50. Reference: the §5.4 trajectory

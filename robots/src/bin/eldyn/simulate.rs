@@ -20,15 +20,15 @@ mod record;
 use crate::args::{parse_vector, Args};
 use crate::CliError;
 use eldyn_runtime::control::{
-    ComputedTorque, ComputedTorquePlus, ControlError, Feedforward, FilteredPd, GravityCompensation,
-    ModifiedPid, PVelocityFeedback, Pd, PdDesiredGravity, PdFeedforward, PdGravity, PdPlus, Pid,
-    SlotineLi,
+    AdaptiveGravity, AdaptiveSlotineLi, ComputedTorque, ComputedTorquePlus, ControlError,
+    Feedforward, FilteredPd, GravityCompensation, ModifiedPid, PVelocityFeedback, Pd,
+    PdDesiredGravity, PdFeedforward, PdGravity, PdPlus, Pid, SlotineLi,
 };
 use eldyn_runtime::nalgebra::{SMatrix, SVector};
 use eldyn_runtime::trajectory::{Constant, SmoothSine};
 use eldyn_runtime::{
-    simulate_closed_loop, Controller, CoordinateKind, Model, Reference, Sampling, SimConfig, State,
-    Trajectory,
+    simulate_closed_loop, Controller, CoordinateKind, LinearModel, Model, Reference, Sampling,
+    SimConfig, State, Trajectory,
 };
 use record::{Progress, Recorder};
 use serde_json::json;
@@ -55,6 +55,10 @@ pub const OPTIONS: &[&str] = &[
     "every",
     "csv",
     "plot",
+    "gamma",
+    "theta0",
+    "eps0",
+    "window",
 ];
 
 /// Flags of `eldyn simulate`.
@@ -86,10 +90,14 @@ pub(crate) enum Law {
     PdFeedforward,
     FilteredGravity,
     FilteredDesiredGravity,
+    AdaptiveGravity,
+    AdaptiveSlotineLi,
 }
 
 /// The gain options of any law.
-const GAIN_OPTIONS: [&str; 6] = ["kp", "kv", "ki", "lambda", "a", "b"];
+const GAIN_OPTIONS: [&str; 9] = [
+    "kp", "kv", "ki", "lambda", "a", "b", "gamma", "eps0", "theta0",
+];
 
 /// CLI name, law and the gain options it reads, in the order of `eldyn help`.
 pub(crate) const LAWS: &[(&str, Law, &[&str])] = &[
@@ -119,6 +127,16 @@ pub(crate) const LAWS: &[(&str, Law, &[&str])] = &[
         Law::FilteredDesiredGravity,
         &["kp", "kv", "a", "b"],
     ),
+    (
+        "adaptive-gravity",
+        Law::AdaptiveGravity,
+        &["kp", "kv", "gamma", "eps0", "theta0"],
+    ),
+    (
+        "adaptive-slotine-li",
+        Law::AdaptiveSlotineLi,
+        &["kp", "kv", "gamma", "theta0"],
+    ),
 ];
 
 impl Law {
@@ -145,8 +163,10 @@ fn default_gain(law: Law, gain: &str, pelican: bool) -> &'static [f64] {
         match (gain, law) {
             ("kp", ComputedTorque | ComputedTorquePlus) => return &[1500.0, 14000.0],
             ("kv", ComputedTorque | ComputedTorquePlus) => return &[77.46, 236.64],
-            ("kp", SlotineLi | PdPlus | PdFeedforward) => return &[200.0, 150.0],
-            ("kv", SlotineLi | PdPlus | PdFeedforward) => return &[3.0],
+            ("kp", SlotineLi | PdPlus | PdFeedforward | AdaptiveSlotineLi) => {
+                return &[200.0, 150.0]
+            }
+            ("kv", SlotineLi | PdPlus | PdFeedforward | AdaptiveSlotineLi) => return &[3.0],
             ("kp", _) => return &[30.0],
             ("kv", _) => return &[7.0, 3.0],
             ("ki", _) => return &[1.5],
@@ -175,6 +195,7 @@ struct Common {
     csv: Option<PathBuf>,
     plot: Option<PathBuf>,
     textbook: bool,
+    window: Option<(f64, f64)>,
 }
 
 /// What the run printed in its summary.
@@ -183,6 +204,69 @@ struct Summary {
     max_error: Vec<f64>,
     max_torque: Vec<f64>,
     t_final: f64,
+    /// Per-coordinate max, min and RMS of q̃ over `--window FROM,TO`.
+    window: Option<WindowStats>,
+    /// The final estimate θ̂ of an adaptive law.
+    theta_hat: Option<Vec<f64>>,
+}
+
+/// Statistics of q̃ over a time window (the form in which seed 002 reports its results).
+#[derive(Clone, Debug)]
+struct WindowStats {
+    from: f64,
+    to: f64,
+    max: Vec<f64>,
+    min: Vec<f64>,
+    sum_squares: Vec<f64>,
+    samples: usize,
+}
+
+impl WindowStats {
+    fn new(from: f64, to: f64, n: usize) -> Self {
+        WindowStats {
+            from,
+            to,
+            max: vec![f64::NEG_INFINITY; n],
+            min: vec![f64::INFINITY; n],
+            sum_squares: vec![0.0; n],
+            samples: 0,
+        }
+    }
+
+    /// Adds the sample at `t` when it lies in [from, to].
+    fn add(&mut self, t: f64, e: &[f64]) {
+        let tol = 1e-9 * self.to.abs().max(1.0);
+        if t < self.from - tol || t > self.to + tol {
+            return;
+        }
+        for (i, &x) in e.iter().enumerate() {
+            self.max[i] = self.max[i].max(x);
+            self.min[i] = self.min[i].min(x);
+            self.sum_squares[i] += x * x;
+        }
+        self.samples += 1;
+    }
+
+    fn rms(&self) -> Vec<f64> {
+        let k = self.samples.max(1) as f64;
+        self.sum_squares.iter().map(|s| (s / k).sqrt()).collect()
+    }
+}
+
+/// `--window FROM,TO`: 0 ≤ FROM < TO ≤ the run's end.
+fn parse_window(args: &Args, t_end: f64) -> Result<Option<(f64, f64)>, CliError> {
+    let Some(text) = args.option("window") else {
+        return Ok(None);
+    };
+    let v = parse_vector(text).map_err(|e| CliError(format!("--window: {e}")))?;
+    match v.as_slice() {
+        [from, to] if *from >= 0.0 && from < to && *to <= t_end * (1.0 + 1e-12) => {
+            Ok(Some((*from, *to)))
+        }
+        _ => Err(CliError(format!(
+            "--window: expected FROM,TO with 0 ≤ FROM < TO ≤ --t-end ({t_end}), got `{text}`"
+        ))),
+    }
 }
 
 /// One number option; `default` when absent.
@@ -305,6 +389,7 @@ impl Common {
             csv: args.option("csv").map(PathBuf::from),
             plot: args.option("plot").map(PathBuf::from),
             textbook,
+            window: parse_window(args, steps as f64 * dt)?,
         })
     }
 }
@@ -319,18 +404,36 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
         ))
     })?;
     let common = Common::parse(args, module)?;
-    let summary = eldyn_robots::with_model!(module, simulate_model(args, &common))
-        .ok_or_else(|| CliError(format!("no typed model for `{module}`")))??;
+    let summary = if matches!(common.law, Law::AdaptiveGravity | Law::AdaptiveSlotineLi) {
+        eldyn_robots::with_linear_model!(module, simulate_adaptive(args, &common)).ok_or_else(
+            || {
+                CliError(format!(
+                    "`{}` needs unknown parameters, and `{module}` has none (give `unknown = […]` in its description)",
+                    common.law_name
+                ))
+            },
+        )??
+    } else {
+        eldyn_robots::with_model!(module, simulate_model(args, &common))
+            .ok_or_else(|| CliError(format!("no typed model for `{module}`")))??
+    };
     if args.flag("json") {
-        let out = json!({
+        let mut out = json!({
             "final_error": summary.final_error,
             "max_error": summary.max_error,
             "max_torque": summary.max_torque,
         });
+        if let Some(theta) = &summary.theta_hat {
+            out["theta_hat"] = json!(theta);
+        }
+        if let Some(w) = &summary.window {
+            out["window"] =
+                json!({"from": w.from, "to": w.to, "max": w.max, "min": w.min, "rms": w.rms()});
+        }
         println!("{}", serde_json::to_string(&out)?);
     } else {
         let list = |v: &[f64]| v.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ");
-        println!(
+        let mut line = format!(
             "{module} {}: {} steps of {} s to t = {} s; final q̃ = [{}]; max |q̃| = [{}]; max |τ| = [{}]",
             common.law_name,
             common.steps,
@@ -340,8 +443,88 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
             list(&summary.max_error),
             list(&summary.max_torque),
         );
+        if let Some(theta) = &summary.theta_hat {
+            line.push_str(&format!("; θ̂ = [{}]", list(theta)));
+        }
+        if let Some(w) = &summary.window {
+            line.push_str(&format!(
+                "; q̃ on [{}, {}] s: max [{}], min [{}], rms [{}]",
+                short(w.from),
+                short(w.to),
+                list(&w.max),
+                list(&w.min),
+                list(&w.rms())
+            ));
+        }
+        println!("{line}");
     }
     Ok(())
+}
+
+/// Γ from `--gamma` (one number times I, or one per parameter), by default the book's
+/// weights of Ex. 15.2 and Ex. 16.3 on the Pelican's parameters and I elsewhere.
+fn adaptation_gain<M: LinearModel<N, P>, const N: usize, const P: usize>(
+    args: &Args,
+    law: Law,
+) -> Result<SMatrix<f64, P, P>, CliError> {
+    let d: SVector<f64, P> = match args.option("gamma") {
+        Some(text) => {
+            let v = parse_vector(text).map_err(|e| CliError(format!("--gamma: {e}")))?;
+            expand::<P>("gamma", &v)?
+        }
+        None if is_pelican::<M, N>() => SVector::from_fn(|i, _| {
+            match (law, M::PARAMETERS[i].formula) {
+                // Ex. 15.2: Γ = diag(500, 10) on (m2, m2 lc2); the third column of Φ_g is 0.
+                (Law::AdaptiveGravity, "m2") => 500.0,
+                (Law::AdaptiveGravity, "lc2*m2") => 10.0,
+                // Ex. 16.3: Γ = diag(1.6, 0.004, 0.004).
+                (Law::AdaptiveSlotineLi, "m2") => 1.6,
+                (Law::AdaptiveSlotineLi, _) => 0.004,
+                _ => 1.0,
+            }
+        }),
+        None => SVector::repeat(1.0),
+    };
+    if !d.iter().all(|x| x.is_finite() && *x > 0.0) {
+        return Err(CliError("--gamma: every weight must be positive".into()));
+    }
+    Ok(SMatrix::from_diagonal(&d))
+}
+
+/// The adaptive laws of Part IV on a model with a linear parameterization.
+fn simulate_adaptive<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>(
+    model: M,
+    args: &Args,
+    c: &Common,
+) -> Result<Summary, CliError> {
+    let (setup, all, _) = prepare(&model, args, c)?;
+    let gamma = adaptation_gain::<M, N, P>(args, c.law)?;
+    let theta0 = match args.option("theta0") {
+        Some(text) => {
+            let v = parse_vector(text).map_err(|e| CliError(format!("--theta0: {e}")))?;
+            expand::<P>("theta0", &v)?
+        }
+        None => SVector::zeros(),
+    };
+    let name = c.law_name;
+    let bad = |e: ControlError| {
+        CliError(format!("controller `{name}`: {e} (K_p, K_v and Γ must be symmetric positive definite, ε₀ positive)"))
+    };
+    let (summary, theta) = if c.law == Law::AdaptiveGravity {
+        let eps0 = positive(args, "eps0", if is_pelican::<M, N>() { 0.12 } else { 0.1 })?;
+        let mut law =
+            AdaptiveGravity::new(model, all.kp, all.kv, gamma, eps0, theta0).map_err(bad)?;
+        let summary = run(model, &mut law, &setup)?;
+        (summary, law.state())
+    } else {
+        let mut law = AdaptiveSlotineLi::new(model, all.kp, all.kv, gamma, theta0).map_err(bad)?;
+        let summary = run(model, &mut law, &setup)?;
+        (summary, law.state())
+    };
+    Ok(Summary {
+        theta_hat: Some(theta.iter().copied().collect()),
+        ..summary
+    })
 }
 
 /// About seven significant digits, without exponent for moderate magnitudes.
@@ -519,17 +702,28 @@ struct Setup<'a, const N: usize> {
     tuning: String,
 }
 
-/// Resolves the defaults for `model`, builds the controller and runs it.
-fn simulate_model<M: Model<N> + Copy, const N: usize>(
-    model: M,
+/// The run's set-up for `model` with every default resolved, and the gains.
+fn prepare<'c, M: Model<N> + Copy, const N: usize>(
+    model: &M,
     args: &Args,
-    c: &Common,
-) -> Result<Summary, CliError> {
+    c: &'c Common,
+) -> Result<(Setup<'c, N>, Gains<N>, SVector<f64, N>), CliError> {
     let coords = M::COORDINATES;
     let pelican = is_pelican::<M, N>();
     let middle = |i: usize| coords[i].limits.map_or(0.0, |(lo, hi)| 0.5 * (lo + hi));
     let trajectory = match exact::<N>(args, "qd")? {
         Some(qd) => Desired::Constant(Constant(qd)),
+        // Ex. 15.2: the regulation problem q_d = (π/10, π/30).
+        None if pelican && c.law == Law::AdaptiveGravity && !c.textbook => {
+            use std::f64::consts::PI;
+            Desired::Constant(Constant(SVector::from_fn(|i, _| {
+                if i == 0 {
+                    PI / 10.0
+                } else {
+                    PI / 30.0
+                }
+            })))
+        }
         None if c.textbook || pelican => Desired::Textbook(textbook::<N>(c.module)?),
         None => Desired::Constant(Constant(SVector::from_fn(|i, _| middle(i)))),
     };
@@ -580,7 +774,7 @@ fn simulate_model<M: Model<N> + Copy, const N: usize>(
         units,
         tuning: String::new(),
     };
-    let all = gains(&model, args, c.law, &q0)?;
+    let all = gains(model, args, c.law, &q0)?;
     // The verdicts of the law's tuning conditions, printed once the run is set up.
     let norms = crate::check::trajectory_norms(matches!(setup.trajectory, Desired::Textbook(_)));
     let checked =
@@ -589,6 +783,16 @@ fn simulate_model<M: Model<N> + Copy, const N: usize>(
         tuning: crate::check::one_line(c.law_name, &checked),
         ..setup
     };
+    Ok((setup, all, q0))
+}
+
+/// Resolves the defaults for `model`, builds the controller and runs it.
+fn simulate_model<M: Model<N> + Copy, const N: usize>(
+    model: M,
+    args: &Args,
+    c: &Common,
+) -> Result<Summary, CliError> {
+    let (setup, all, q0) = prepare(&model, args, c)?;
     let Gains {
         kp,
         kv,
@@ -616,36 +820,57 @@ fn simulate_model<M: Model<N> + Copy, const N: usize>(
             .map_err(bad)
     };
     match c.law {
-        Law::PVelocity => run(model, PVelocityFeedback::new(kp, kv).map_err(bad)?, &setup),
-        Law::Pd => run(model, Pd::new(kp, kv).map_err(bad)?, &setup),
-        Law::PdGravity => run(model, PdGravity::new(model, kp, kv).map_err(bad)?, &setup),
-        Law::PdDesiredGravity => run(
+        Law::PVelocity => run(
             model,
-            PdDesiredGravity::new(model, kp, kv).map_err(bad)?,
+            &mut PVelocityFeedback::new(kp, kv).map_err(bad)?,
             &setup,
         ),
-        Law::Pid => run(model, Pid::new(kp, kv, ki).map_err(bad)?, &setup),
-        Law::ModifiedPid => run(model, ModifiedPid::new(kp, kv, ki).map_err(bad)?, &setup),
+        Law::Pd => run(model, &mut Pd::new(kp, kv).map_err(bad)?, &setup),
+        Law::PdGravity => run(
+            model,
+            &mut PdGravity::new(model, kp, kv).map_err(bad)?,
+            &setup,
+        ),
+        Law::PdDesiredGravity => run(
+            model,
+            &mut PdDesiredGravity::new(model, kp, kv).map_err(bad)?,
+            &setup,
+        ),
+        Law::Pid => run(model, &mut Pid::new(kp, kv, ki).map_err(bad)?, &setup),
+        Law::ModifiedPid => run(
+            model,
+            &mut ModifiedPid::new(kp, kv, ki).map_err(bad)?,
+            &setup,
+        ),
         Law::ComputedTorque => run(
             model,
-            ComputedTorque::new(model, kp, kv).map_err(bad)?,
+            &mut ComputedTorque::new(model, kp, kv).map_err(bad)?,
             &setup,
         ),
         Law::ComputedTorquePlus => run(
             model,
-            ComputedTorquePlus::new(model, kp, kv, lambda).map_err(bad)?,
+            &mut ComputedTorquePlus::new(model, kp, kv, lambda).map_err(bad)?,
             &setup,
         ),
-        Law::SlotineLi => run(model, SlotineLi::new(model, kp, kv).map_err(bad)?, &setup),
-        Law::PdPlus => run(model, PdPlus::new(model, kp, kv).map_err(bad)?, &setup),
-        Law::Feedforward => run(model, Feedforward::new(model), &setup),
+        Law::SlotineLi => run(
+            model,
+            &mut SlotineLi::new(model, kp, kv).map_err(bad)?,
+            &setup,
+        ),
+        Law::PdPlus => run(model, &mut PdPlus::new(model, kp, kv).map_err(bad)?, &setup),
+        Law::Feedforward => run(model, &mut Feedforward::new(model), &setup),
         Law::PdFeedforward => run(
             model,
-            PdFeedforward::new(model, kp, kv).map_err(bad)?,
+            &mut PdFeedforward::new(model, kp, kv).map_err(bad)?,
             &setup,
         ),
-        Law::FilteredGravity => run(model, filtered(GravityCompensation::Measured)?, &setup),
-        Law::FilteredDesiredGravity => run(model, filtered(GravityCompensation::Desired)?, &setup),
+        Law::FilteredGravity => run(model, &mut filtered(GravityCompensation::Measured)?, &setup),
+        Law::FilteredDesiredGravity => {
+            run(model, &mut filtered(GravityCompensation::Desired)?, &setup)
+        }
+        Law::AdaptiveGravity | Law::AdaptiveSlotineLi => Err(CliError(format!(
+            "`{name}` needs a model with a linear parameterization"
+        ))),
     }
 }
 
@@ -659,7 +884,7 @@ fn create(path: &Path) -> Result<BufWriter<File>, CliError> {
 /// Runs the closed loop, logging every sample.
 fn run<M: Model<N>, C: Controller<N>, const N: usize>(
     plant: M,
-    mut controller: C,
+    controller: &mut C,
     s: &Setup<'_, N>,
 ) -> Result<Summary, CliError> {
     let c = s.common;
@@ -680,14 +905,20 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
         Progress::new(c.steps, t_final),
     )
     .map_err(|e| CliError(format!("cannot write the CSV: {e}")))?;
+    let mut window = c
+        .window
+        .map(|(from, to)| WindowStats::new(from, to, s.names.len()));
     let result = simulate_closed_loop(
         &plant,
-        &mut controller,
+        controller,
         &s.trajectory,
         &s.initial,
         &s.config,
         &mut |x| {
             let e = x.reference.q - x.state.q;
+            if let Some(w) = &mut window {
+                w.add(x.t, e.as_slice());
+            }
             rec.record(
                 x.t,
                 x.state.q.as_slice(),
@@ -749,5 +980,7 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
         max_error: rec.max_error.clone(),
         max_torque: rec.max_torque.clone(),
         t_final,
+        window,
+        theta_hat: None,
     })
 }
