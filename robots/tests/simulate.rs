@@ -872,3 +872,44 @@ fn window_statistics_for_any_law_and_errors() {
         assert!(err.contains(expect), "{args:?}: {err}");
     }
 }
+
+/// The adaptive laws log θ̂: `theta_hat.<name>` CSV columns whose last row is the summary's
+/// θ̂, and a third plot panel.
+#[test]
+fn adaptive_runs_log_theta_hat_to_csv_and_plot() {
+    let dir = std::env::temp_dir().join(format!("eldyn-adaptive-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv, svg) = (dir.join("run.csv"), dir.join("run.svg"));
+    let v = summary(&[
+        "pelican",
+        "--controller",
+        "adaptive-slotine-li",
+        "--t-end",
+        "2",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[header.len() - 3..],
+        ["theta_hat.theta1", "theta_hat.theta2", "theta_hat.theta3"]
+    );
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let theta = numbers(&v, "theta_hat");
+    for (a, b) in last[last.len() - 3..].iter().zip(&theta) {
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
+    }
+    assert!(std::fs::read_to_string(&svg)
+        .unwrap()
+        .contains("parameter estimate θ̂"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -510,15 +510,21 @@ fn simulate_adaptive<M: LinearModel<N, P> + Copy, const N: usize, const P: usize
     let bad = |e: ControlError| {
         CliError(format!("controller `{name}`: {e} (K_p, K_v and Γ must be symmetric positive definite, ε₀ positive)"))
     };
+    // θ̂ in the CSV (`theta_hat.<name>`) and as a third plot panel.
+    let names: Vec<String> = M::PARAMETERS
+        .iter()
+        .map(|p| format!("theta_hat.{}", p.name))
+        .collect();
+    let theta_values = |theta: &SVector<f64, P>, out: &mut Vec<f64>| out.extend(theta.iter());
     let (summary, theta) = if c.law == Law::AdaptiveGravity {
         let eps0 = positive(args, "eps0", if is_pelican::<M, N>() { 0.12 } else { 0.1 })?;
         let mut law =
             AdaptiveGravity::new(model, all.kp, all.kv, gamma, eps0, theta0).map_err(bad)?;
-        let summary = run(model, &mut law, &setup)?;
+        let summary = run_logging(model, &mut law, &setup, &names, &theta_values)?;
         (summary, law.state())
     } else {
         let mut law = AdaptiveSlotineLi::new(model, all.kp, all.kv, gamma, theta0).map_err(bad)?;
-        let summary = run(model, &mut law, &setup)?;
+        let summary = run_logging(model, &mut law, &setup, &names, &theta_values)?;
         (summary, law.state())
     };
     Ok(Summary {
@@ -887,6 +893,24 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
     controller: &mut C,
     s: &Setup<'_, N>,
 ) -> Result<Summary, CliError> {
+    run_logging(
+        plant,
+        controller,
+        s,
+        &[],
+        &|_: &C::State, _: &mut Vec<f64>| {},
+    )
+}
+
+/// [`run`], logging `extra_names` signals read off the controller state by `extra` too
+/// (the CSV columns after τ, and a third plot panel).
+fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
+    plant: M,
+    controller: &mut C,
+    s: &Setup<'_, N>,
+    extra_names: &[String],
+    extra: &dyn Fn(&C::State, &mut Vec<f64>),
+) -> Result<Summary, CliError> {
     let c = s.common;
     let csv = c.csv.as_deref().map(create).transpose()?;
     // Fail before a long run, not after it, if the plot cannot be written.
@@ -898,6 +922,7 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
     let t_final = c.steps as f64 * c.dt;
     let mut rec = Recorder::new(
         &s.names,
+        extra_names,
         c.steps,
         c.every,
         csv,
@@ -908,6 +933,7 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
     let mut window = c
         .window
         .map(|(from, to)| WindowStats::new(from, to, s.names.len()));
+    let mut values: Vec<f64> = Vec::with_capacity(extra_names.len());
     let result = simulate_closed_loop(
         &plant,
         controller,
@@ -919,12 +945,15 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
             if let Some(w) = &mut window {
                 w.add(x.t, e.as_slice());
             }
+            values.clear();
+            extra(x.controller_state, &mut values);
             rec.record(
                 x.t,
                 x.state.q.as_slice(),
                 x.state.qd.as_slice(),
                 e.as_slice(),
                 x.applied.as_slice(),
+                &values,
             );
         },
     );
@@ -957,21 +986,30 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
             }
         };
         let (errors, torques) = rec.plot_series();
+        let mut panels = vec![
+            plot::Panel {
+                title: format!("position error q̃ = q_d − q{}", unit(eu)),
+                series: errors,
+                names: &s.names,
+            },
+            plot::Panel {
+                title: format!("applied torque τ{}", unit(tu)),
+                series: torques,
+                names: &s.names,
+            },
+        ];
+        if !extra_names.is_empty() {
+            panels.push(plot::Panel {
+                title: "parameter estimate θ̂".to_string(),
+                series: rec.extra_series(),
+                names: extra_names,
+            });
+        }
         plot::write_svg(
             path,
             &format!("{} — {}", c.module, c.law_name),
-            &s.names,
             t_final,
-            [
-                plot::Panel {
-                    title: format!("position error q̃ = q_d − q{}", unit(eu)),
-                    series: errors,
-                },
-                plot::Panel {
-                    title: format!("applied torque τ{}", unit(tu)),
-                    series: torques,
-                },
-            ],
+            &panels,
         )
         .map_err(|e| CliError(format!("cannot write {}: {e}", path.display())))?;
     }

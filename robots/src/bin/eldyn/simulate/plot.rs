@@ -10,8 +10,10 @@ use std::path::Path;
 pub struct Panel<'a> {
     /// Caption above the panel.
     pub title: String,
-    /// One (t, value) line per coordinate.
+    /// One (t, value) line per signal.
     pub series: &'a [Vec<(f64, f64)>],
+    /// The legend entry of each line.
+    pub names: &'a [String],
 }
 
 /// Line colours (Tableau 10), cycled.
@@ -39,18 +41,19 @@ fn err(e: impl std::fmt::Display) -> String {
 pub fn write_svg(
     path: &Path,
     caption: &str,
-    names: &[String],
     t_end: f64,
-    panels: [Panel<'_>; 2],
+    panels: &[Panel<'_>],
 ) -> Result<(), String> {
-    let root = SVGBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
+    // Each panel past the first two adds half the base height.
+    let height = HEIGHT + HEIGHT / 2 * (panels.len().saturating_sub(2) as u32);
+    let root = SVGBackend::new(path, (WIDTH, height)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let root = root
         .titled(caption, ("sans-serif", 20).into_font())
         .map_err(err)?;
-    let halves = root.split_evenly((2, 1));
-    for (area, panel) in halves.iter().zip(&panels) {
-        draw_panel(area, panel, names, t_end)?;
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    for (area, panel) in areas.iter().zip(panels) {
+        draw_panel(area, panel, t_end)?;
     }
     root.present().map_err(err)?;
     Ok(())
@@ -98,9 +101,9 @@ fn tick(v: f64, span: f64) -> String {
 fn draw_panel(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     panel: &Panel<'_>,
-    names: &[String],
     t_end: f64,
 ) -> Result<(), String> {
+    let names = panel.names;
     let (lo, hi) = range(panel.series);
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 16).into_font())

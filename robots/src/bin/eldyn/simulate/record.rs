@@ -35,6 +35,9 @@ pub struct Recorder {
     /// max |τ_i| applied over all samples.
     pub max_torque: Vec<f64>,
     envelope: Option<Envelope>,
+    /// Extra signals (a controller's state, e.g. θ̂) per sample, and their plot envelope.
+    extra: usize,
+    extra_envelope: Option<Envelope>,
     progress: Progress,
 }
 
@@ -44,6 +47,7 @@ impl Recorder {
     /// min/max pairs per signal for the plot.
     pub fn new(
         names: &[String],
+        extra_names: &[String],
         steps: usize,
         every: usize,
         mut csv: Option<BufWriter<File>>,
@@ -56,6 +60,7 @@ impl Recorder {
             for prefix in ["q", "qdot", "e", "tau"] {
                 header.extend(names.iter().map(|name| format!("{prefix}.{name}")));
             }
+            header.extend(extra_names.iter().cloned());
             writeln!(w, "{}", header.join(","))?;
         }
         Ok(Recorder {
@@ -69,12 +74,16 @@ impl Recorder {
             max_error: vec![0.0; n],
             max_torque: vec![0.0; n],
             envelope: buckets.map(|b| Envelope::new(2 * n, (steps + 1).div_ceil(b.max(1)))),
+            extra: extra_names.len(),
+            extra_envelope: buckets
+                .filter(|_| !extra_names.is_empty())
+                .map(|b| Envelope::new(extra_names.len(), (steps + 1).div_ceil(b.max(1)))),
             progress,
         })
     }
 
     /// Records the sample at time `t`.
-    pub fn record(&mut self, t: f64, q: &[f64], qd: &[f64], e: &[f64], tau: &[f64]) {
+    pub fn record(&mut self, t: f64, q: &[f64], qd: &[f64], e: &[f64], tau: &[f64], extra: &[f64]) {
         let k = self.count;
         self.count += 1;
         for (i, (ei, ti)) in e.iter().zip(tau).enumerate() {
@@ -85,12 +94,16 @@ impl Recorder {
         if let Some(env) = self.envelope.as_mut() {
             env.push(t, e.iter().chain(tau));
         }
+        let extra = &extra[..self.extra.min(extra.len())];
+        if let Some(env) = self.extra_envelope.as_mut() {
+            env.push(t, extra.iter());
+        }
         if k % self.every == 0 || k == self.steps {
             if let (Some(w), None) = (self.csv.as_mut(), self.csv_error.as_ref()) {
                 let line = &mut self.line;
                 line.clear();
                 line.push_str(&number(t));
-                for x in q.iter().chain(qd).chain(e).chain(tau) {
+                for x in q.iter().chain(qd).chain(e).chain(tau).chain(extra) {
                     // Writing to a String cannot fail.
                     let _ = write!(line, ",{}", number(*x));
                 }
@@ -111,12 +124,23 @@ impl Recorder {
         if let Some(env) = self.envelope.as_mut() {
             env.flush();
         }
+        if let Some(env) = self.extra_envelope.as_mut() {
+            env.flush();
+        }
         if let Some(err) = self.csv_error.take() {
             return Err(err);
         }
         match self.csv.as_mut() {
             Some(w) => w.flush(),
             None => Ok(()),
+        }
+    }
+
+    /// The plotted extra signals (empty without any).
+    pub fn extra_series(&self) -> &[Line] {
+        match &self.extra_envelope {
+            Some(env) => &env.series,
+            None => &[],
         }
     }
 
