@@ -79,6 +79,7 @@ pub mod math;
 pub mod model;
 pub mod simulate;
 pub mod trajectory;
+pub mod underactuated;
 
 pub use bounds::{Bound, Bounds};
 pub use cholesky::Cholesky;
