@@ -19,6 +19,7 @@ use crate::error::{all_finite, DynamicsError};
 use crate::integrate::OdeState;
 pub use crate::trajectory::Reference;
 
+pub mod arc;
 pub mod compensation;
 pub mod computed_torque;
 pub mod equilibrium;

@@ -1,0 +1,480 @@
+//! The adaptive-robust controller of Roy & Baldi (Automatica 2020) on the generated
+//! offshore boom crane of their §5, and the underactuated structure (4)–(5) it rests on.
+
+use eldyn_robots::boom_crane::BoomCrane;
+use eldyn_runtime::control::arc::{adaptive_rates, boom_crane as setup, Arc, ArcError, ArcNorms};
+use eldyn_runtime::control::{ControlError, Controller, Measured, Reference};
+use eldyn_runtime::nalgebra::{Matrix2, SMatrix, SVector, Vector2, Vector3};
+use eldyn_runtime::simulate::Sample;
+use eldyn_runtime::trajectory::Constant;
+use eldyn_runtime::underactuated::{Block, Partition, UnderactuatedError};
+use eldyn_runtime::{
+    simulate_closed_loop, DynamicsError, LinearModel, Model, Parametric, SimConfig, State,
+};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; only counts calls on this thread.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        COUNT.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    let before = COUNT.with(|c| c.get());
+    let r = std::hint::black_box(f());
+    (COUNT.with(|c| c.get()) - before, r)
+}
+
+type Nominal = Parametric<BoomCrane, 2>;
+
+/// θ at (m_p, J), ordered by the formulas of `PARAMETERS`.
+fn theta(m_p: f64, j: f64) -> SVector<f64, 2> {
+    let params = <BoomCrane as LinearModel<3, 2>>::PARAMETERS;
+    SVector::from_fn(|i, _| match params[i].formula {
+        "m_p" => m_p,
+        "J" => j,
+        other => panic!("unexpected base parameter {other}"),
+    })
+}
+
+fn nominal() -> Nominal {
+    Parametric::new(BoomCrane, theta(setup::NOMINAL_M_P, setup::NOMINAL_J))
+}
+
+fn controller() -> Arc<Nominal, 3, 2, 1> {
+    Arc::boom_crane_defaults(nominal()).unwrap()
+}
+
+fn q_d() -> Vector3<f64> {
+    setup::set_point(setup::P_L, setup::A_L, setup::B_L)
+}
+
+#[test]
+fn parameters_and_set_point() {
+    // The description's values are the paper's true ones: m_p = 0.5, J = 6.5.
+    let params = <BoomCrane as LinearModel<3, 2>>::PARAMETERS;
+    let mut formulas: Vec<_> = params.iter().map(|p| (p.formula, p.value)).collect();
+    formulas.sort_by(|a, b| a.0.cmp(b.0));
+    assert_eq!(formulas, vec![("J", 6.5), ("m_p", 0.5)]);
+    // The nominal M is the printed (42) at m_p = 0.45, J = 6.
+    let q = Vector3::new(0.7, 0.9, -0.2);
+    let m = nominal().mass_matrix(&q);
+    let (s, c) = ((q[0] - q[2]).sin(), (q[0] - q[2]).cos());
+    assert!((m[(0, 0)] - (6.0 + 0.45 * 0.64)).abs() < 1e-12);
+    assert!((m[(0, 1)] + 0.45 * 0.8 * c).abs() < 1e-12);
+    assert!((m[(0, 2)] + 0.45 * 0.8 * 0.9 * s).abs() < 1e-12);
+    assert!((m[(2, 2)] - 0.45 * 0.81).abs() < 1e-12);
+    // §5's set point, exact: 60° and √0.48 − 0.2.
+    let qd = q_d();
+    assert!((qd[0] - std::f64::consts::FRAC_PI_3).abs() < 1e-15);
+    assert!((qd[1] - (0.48f64.sqrt() - 0.2)).abs() < 1e-15);
+    assert!((qd[1] - 0.492_820_323_027_550_9).abs() < 1e-15);
+    assert_eq!(qd[2], 0.0);
+}
+
+#[test]
+fn partition_blocks_and_schur_complement_by_hand() {
+    // A model order with the unactuated coordinate first: q = (u, a1, a2).
+    let p = Partition::<3, 2, 1>::from_flags(&[false, true, true]).unwrap();
+    assert_eq!(p.actuated(), &[1, 2]);
+    assert_eq!(p.unactuated(), &[0]);
+    let m = SMatrix::<f64, 3, 3>::new(4.0, 1.0, 2.0, 1.0, 3.0, 0.5, 2.0, 0.5, 5.0);
+    let b = p.blocks(&m);
+    assert_eq!(b.aa, Matrix2::new(3.0, 0.5, 0.5, 5.0));
+    assert_eq!(b.au, Vector2::new(1.0, 2.0));
+    assert_eq!(b.uu[(0, 0)], 4.0);
+    // M_s = M_aa − M_au M_uu⁻¹ M_auᵀ = [[3 − 1/4, 0.5 − 2/4], [0.5 − 2/4, 5 − 4/4]].
+    let ms = b.schur().unwrap();
+    let expect = Matrix2::new(2.75, 0.0, 0.0, 4.0);
+    assert!((ms - expect).norm() < 1e-15, "{ms}");
+    // split/join are inverse.
+    let v = Vector3::new(7.0, 8.0, 9.0);
+    let (va, vu) = p.split(&v);
+    assert_eq!(va, Vector2::new(8.0, 9.0));
+    assert_eq!(vu[0], 7.0);
+    assert_eq!(p.join(&va, &vu), v);
+    // Wrong counts are refused.
+    assert!(matches!(
+        Partition::<3, 1, 2>::from_flags(&[false, true, true]),
+        Err(UnderactuatedError::CountMismatch { actuated: 2, .. })
+    ));
+    assert!(matches!(
+        Partition::<3, 2, 1>::of::<BoomCrane>(),
+        Ok(p) if p.actuated() == &[0, 1] && p.unactuated() == &[2]
+    ));
+}
+
+#[test]
+fn singular_blocks_are_named() {
+    let p = Partition::<3, 2, 1>::from_flags(&[true, true, false]).unwrap();
+    // M_uu = 0.
+    let m = SMatrix::<f64, 3, 3>::new(2.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0);
+    assert!(matches!(
+        p.blocks(&m).schur(),
+        Err(UnderactuatedError::Singular {
+            block: Block::Muu,
+            ..
+        })
+    ));
+    // M_s singular: M_aa = M_au M_uu⁻¹ M_auᵀ = [[1, 1], [1, 1]].
+    let m = SMatrix::<f64, 3, 3>::new(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0);
+    let ups_a = Matrix2::identity();
+    let ups_u = Vector2::new(1.0, 1.0);
+    assert!(matches!(
+        p.blocks(&m).input_gain(&ups_a, &ups_u),
+        Err(UnderactuatedError::Singular {
+            block: Block::Schur,
+            ..
+        })
+    ));
+    // b of the crane at sin(q1 − q3) = −q2/P_L: q2 = 0.4, q1 − q3 = −π/6.
+    let g = setup::gains();
+    let q = Vector3::new(0.3 - std::f64::consts::FRAC_PI_6, 0.4, 0.3);
+    assert!(((q[0] - q[2]).sin() + q[1] / setup::P_L).abs() < 1e-15);
+    let true_blocks = p.blocks(&BoomCrane.mass_matrix(&q));
+    assert!(matches!(
+        true_blocks.input_gain(&g.upsilon_a, &g.upsilon_u),
+        Err(UnderactuatedError::Singular {
+            block: Block::InputGain,
+            ..
+        })
+    ));
+    // ... and b̂ there: the law reports it instead of returning a NaN or huge torque.
+    let arc = controller();
+    let meas = Measured::new(q, Vector3::zeros());
+    let r = Reference::set_point(q_d());
+    let err = arc.output(&arc.state(), 0.0, &meas, &r).unwrap_err();
+    assert!(matches!(
+        err,
+        ControlError::Dynamics(DynamicsError::Singular { .. })
+    ));
+    assert!(matches!(
+        arc.terms(&arc.state(), 0.0, &meas, &r),
+        Err(ArcError::Structure(UnderactuatedError::Singular {
+            block: Block::InputGain,
+            ..
+        }))
+    ));
+    // Near but not at the singular set the law is finite.
+    let q_near = Vector3::new(q[0] + 0.05, q[1], q[2]);
+    assert!(arc
+        .output(
+            &arc.state(),
+            0.0,
+            &Measured::new(q_near, Vector3::zeros()),
+            &r
+        )
+        .is_ok());
+}
+
+#[test]
+fn b_hat_closed_form_and_zero_swing_torque() {
+    // b = (Υ_a − Υ_u M_uu⁻¹ M_auᵀ) M_s⁻¹ with Υ_a = 50 I, Υ_u = 50[1 1]ᵀ:
+    // factor = 50 [[1 + P_L s/q2, 0], [P_L s/q2, 1]], s = sin(q1 − q3).
+    let arc = controller();
+    let q = Vector3::new(0.9, 0.6, 0.15);
+    let qd = Vector3::new(0.3, -0.2, 0.5);
+    let r = Reference::set_point(q_d());
+    let t = arc
+        .terms(&arc.state(), 0.0, &Measured::new(q, qd), &r)
+        .unwrap();
+    let k = setup::P_L * (q[0] - q[2]).sin() / q[1];
+    let factor = Matrix2::new(1.0 + k, 0.0, k, 1.0) * 50.0;
+    assert!((t.b_hat.factor - factor).norm() < 1e-12);
+    // M̂_s by hand: M_aa − M_au M_uu⁻¹ M_auᵀ, M_au = [−m P_L q2 s; 0], M_uu = m q2².
+    let (mp, j, pl) = (0.45, 6.0, 0.8);
+    let s = (q[0] - q[2]).sin();
+    let c = (q[0] - q[2]).cos();
+    let ms = Matrix2::new(
+        j + mp * pl * pl - mp * pl * pl * s * s,
+        -mp * pl * c,
+        -mp * pl * c,
+        mp,
+    );
+    assert!((t.b_hat.schur - ms).norm() < 1e-12);
+    assert!((t.b_hat.b * t.b_hat.b_inv - Matrix2::identity()).norm() < 1e-12);
+    // τ = b̂⁻¹(−Λr − S_r − Δτ), exactly zero on the swing.
+    let v = -(Matrix2::identity() * 15.0 * t.r) - t.s_r - t.delta_tau;
+    assert!((t.tau_a - t.b_hat.b_inv * v).norm() < 1e-9 * t.tau_a.norm());
+    assert_eq!(t.torque[2], 0.0);
+    assert_eq!(t.torque[0], t.tau_a[0]);
+    assert_eq!(t.torque[1], t.tau_a[1]);
+}
+
+#[test]
+fn sliding_variable_and_gain_follow_6_8_20() {
+    let arc = controller();
+    let state = SVector::<f64, 4>::new(1.5, 2.0, 0.25, 3.0);
+    let qd_ref = q_d();
+    let q = qd_ref + Vector3::new(0.01, -0.002, 0.003);
+    let qdot = Vector3::new(-0.001, 0.002, 0.0005);
+    let r = Reference::set_point(qd_ref);
+    let t = arc.terms(&state, 0.0, &Measured::new(q, qdot), &r).unwrap();
+    let e = q - qd_ref;
+    // (6) with Υ = 50, Γ = 400 and [1 1]ᵀ columns for the swing.
+    let r1 = 50.0 * qdot[0] + 400.0 * e[0] + 50.0 * qdot[2] + 400.0 * e[2];
+    let r2 = 50.0 * qdot[1] + 400.0 * e[1] + 50.0 * qdot[2] + 400.0 * e[2];
+    assert!((t.r - Vector2::new(r1, r2)).norm() < 1e-12);
+    let sr = Vector2::new(400.0 * (qdot[0] + qdot[2]), 400.0 * (qdot[1] + qdot[2]));
+    assert!((t.s_r - sr).norm() < 1e-12);
+    let xi = (e.norm_squared() + qdot.norm_squared()).sqrt();
+    let x = (e[2] * e[2] + qdot[2] * qdot[2]).sqrt();
+    assert!((t.norms.xi - xi).abs() < 1e-15);
+    assert!((t.norms.x - x).abs() < 1e-15);
+    let rho = (1.5 + 2.0 * xi + 0.25 * xi * xi + 3.0) / 0.5;
+    assert!((t.rho - rho).abs() < 1e-12);
+    // ‖r‖ ≈ 4.4 ≥ ε = 1: Δτ = ρ r/‖r‖.
+    assert!(t.norms.r > 1.0);
+    assert!((t.delta_tau - t.r * (rho / t.r.norm())).norm() < 1e-12);
+    // Inside the boundary layer: Δτ = ρ r/ε.
+    let q_in = qd_ref + Vector3::new(0.0005, 0.0, 0.0);
+    let t_in = arc
+        .terms(&state, 0.0, &Measured::new(q_in, Vector3::zeros()), &r)
+        .unwrap();
+    assert!(t_in.norms.r < 1.0);
+    assert!((t_in.delta_tau - t_in.r * t_in.rho).norm() < 1e-15);
+}
+
+#[test]
+fn adaptive_laws_match_the_closed_form_of_21() {
+    // For a constant measurement, (21a)–(21b) are linear ODEs ẏ = c − a y with constant
+    // coefficients: y(t) = c/a + (y(0) − c/a) e^{−at}. RK4 on state_derivative must match.
+    let arc = controller();
+    let qd_ref = q_d();
+    let e = Vector3::new(0.3, -0.1, 0.2);
+    let ed = Vector3::new(0.1, 0.05, -0.4);
+    let meas = Measured::new(qd_ref + e, ed);
+    let r = Reference::set_point(qd_ref);
+    let terms = arc.terms(&arc.state(), 0.0, &meas, &r).unwrap();
+    let (nr, nx, nxi) = (terms.norms.r, terms.norms.x, terms.norms.xi);
+    let g = setup::gains();
+    let y0 = 10.0;
+    let closed = |t: f64| -> [f64; 4] {
+        let mut out = [0.0; 4];
+        for (i, o) in out.iter_mut().enumerate().take(3) {
+            let a = g.zeta[i] * g.beta * nx * nxi.powi(i as i32);
+            let c = g.eta[i] * (nr + nx) * nxi.powi(i as i32);
+            *o = c / a + (y0 - c / a) * (-a * t).exp();
+        }
+        let a = g.gamma0 + g.gamma1 * (nxi.powi(5) - nxi.powi(4)) + g.gamma2 * (nx + nxi);
+        let c = g.gamma0 * (nr + nx) + g.gamma0 * g.nu;
+        out[3] = c / a + (y0 - c / a) * (-a * t).exp();
+        out
+    };
+    let h = 1e-4;
+    let mut y = arc.state();
+    for k in 0..20_000 {
+        let t = k as f64 * h;
+        let f = |y: &SVector<f64, 4>| arc.state_derivative(y, t, &meas, &r).unwrap();
+        let k1 = f(&y);
+        let k2 = f(&(y + k1 * (h / 2.0)));
+        let k3 = f(&(y + k2 * (h / 2.0)));
+        let k4 = f(&(y + k3 * h));
+        y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    }
+    let expect = closed(2.0);
+    for i in 0..4 {
+        assert!(
+            (y[i] - expect[i]).abs() < 1e-9 * expect[i].abs().max(1.0),
+            "component {i}: {} vs {}",
+            y[i],
+            expect[i]
+        );
+    }
+    // The values differ from the start (the laws did act).
+    assert!(expect.iter().all(|v| (v - y0).abs() > 0.1));
+    // The sampled form is exact for a held measurement: one step of 2 s lands on it too.
+    let mut sampled = controller();
+    sampled.step(0.0, &meas, &r).unwrap();
+    sampled.step(2.0, &meas, &r).unwrap();
+    for (s, e) in sampled.state().iter().zip(expect.iter()) {
+        assert!((s - e).abs() < 1e-12 * e.abs().max(1.0));
+    }
+}
+
+#[test]
+fn adaptive_laws_for_prescribed_signals() {
+    // ‖r‖, ‖x‖, ‖ξ‖ prescribed in time, integrated with adaptive_rates against an
+    // independent integration of (21) as printed, written out here (RK4 at h/10).
+    let g = setup::gains();
+    let norms = |t: f64| ArcNorms {
+        r: 2.0 + (3.0 * t).sin(),
+        x: 0.5 * (1.0 + (t).cos()),
+        xi: 0.6 + 0.5 * (2.0 * t).sin().abs(),
+    };
+    let printed = |y: [f64; 4], n: ArcNorms| -> [f64; 4] {
+        let mut d = [0.0; 4];
+        for i in 0..3 {
+            let p = n.xi.powi(i as i32);
+            d[i] = g.eta[i] * (n.r + n.x) * p - g.zeta[i] * y[i] * g.beta * n.x * p;
+        }
+        d[3] = -y[3]
+            * (g.gamma0 + g.gamma1 * (n.xi.powi(5) - n.xi.powi(4)) + g.gamma2 * (n.x + n.xi))
+            + g.gamma0 * (n.r + n.x)
+            + g.gamma0 * g.nu;
+        d
+    };
+    let rk4 = |h: f64, steps: usize, f: &dyn Fn(f64, [f64; 4]) -> [f64; 4]| {
+        let mut y = [10.0; 4];
+        let add = |a: [f64; 4], b: [f64; 4], s: f64| -> [f64; 4] {
+            [
+                a[0] + s * b[0],
+                a[1] + s * b[1],
+                a[2] + s * b[2],
+                a[3] + s * b[3],
+            ]
+        };
+        for k in 0..steps {
+            let t = k as f64 * h;
+            let k1 = f(t, y);
+            let k2 = f(t + h / 2.0, add(y, k1, h / 2.0));
+            let k3 = f(t + h / 2.0, add(y, k2, h / 2.0));
+            let k4 = f(t + h, add(y, k3, h));
+            for i in 0..4 {
+                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        y
+    };
+    let ours = rk4(1e-3, 5000, &|t, y| {
+        let d = adaptive_rates(&g, &SVector::from(y), &norms(t));
+        [d[0], d[1], d[2], d[3]]
+    });
+    let reference = rk4(1e-4, 50_000, &|t, y| printed(y, norms(t)));
+    for i in 0..4 {
+        assert!(
+            (ours[i] - reference[i]).abs() < 1e-8 * reference[i].abs().max(1.0),
+            "{i}: {} vs {}",
+            ours[i],
+            reference[i]
+        );
+    }
+}
+
+/// Largest |q̃ᵢ| on t ≥ 20 s, and the largest θ̂ᵢ, γ, ρ, |τᵢ| over the run.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    max_error: [f64; 3],
+    max_state: [f64; 4],
+    min_state: [f64; 4],
+    max_rho: f64,
+    max_torque: [f64; 3],
+    final_q: Vector3<f64>,
+}
+
+fn run(h: f64) -> Run {
+    let plant = BoomCrane;
+    let mut arc = controller();
+    let qd = q_d();
+    let steps = (40.0 / h).round() as usize;
+    let mut out = Run {
+        max_error: [0.0; 3],
+        max_state: [f64::MIN; 4],
+        min_state: [f64::MAX; 4],
+        max_rho: 0.0,
+        max_torque: [0.0; 3],
+        final_q: Vector3::zeros(),
+    };
+    let probe = controller();
+    let initial = State::at_rest(setup::q0());
+    let end = simulate_closed_loop(
+        &plant,
+        &mut arc,
+        &Constant(qd),
+        &initial,
+        &SimConfig::new(h, steps),
+        &mut |s: &Sample<'_, 3, SVector<f64, 4>>| {
+            if s.t >= 20.0 - 1e-9 {
+                for i in 0..3 {
+                    out.max_error[i] =
+                        out.max_error[i].max((s.reference.q[i] - s.state.q[i]).abs());
+                }
+            }
+            for i in 0..4 {
+                out.max_state[i] = out.max_state[i].max(s.controller_state[i]);
+                out.min_state[i] = out.min_state[i].min(s.controller_state[i]);
+            }
+            for i in 0..3 {
+                out.max_torque[i] = out.max_torque[i].max(s.applied[i].abs());
+            }
+            assert_eq!(s.applied[2], 0.0, "swing torque at t = {}", s.t);
+            let m = Measured::new(s.state.q, s.state.qd);
+            if let Ok(t) = probe.terms(s.controller_state, s.t, &m, s.reference) {
+                out.max_rho = out.max_rho.max(t.rho);
+            }
+        },
+    )
+    .unwrap();
+    out.final_q = end.q;
+    out
+}
+
+fn sig3(x: f64) -> String {
+    format!("{:.2e}", x)
+}
+
+#[test]
+fn closed_loop_on_the_boom_crane_of_section_5() {
+    let fine = run(5e-5);
+    let coarse = run(1e-4);
+    eprintln!("h = 1e-4: {coarse:?}");
+    eprintln!("h = 5e-5: {fine:?}");
+    // The paper's claims after t = 20 s: |q̃1| < 5°, |q̃2| < 0.05 m, |q̃3| < 3°.
+    let deg = std::f64::consts::PI / 180.0;
+    for r in [&fine, &coarse] {
+        assert!(r.max_error[0] < 5.0 * deg, "{:?}", r.max_error);
+        assert!(r.max_error[1] < 0.05, "{:?}", r.max_error);
+        assert!(r.max_error[2] < 3.0 * deg, "{:?}", r.max_error);
+        // Bounded gains (21c: θ̂ᵢ ≥ 0, γ > 0) and torque.
+        assert!(r.min_state.iter().all(|v| *v > 0.0), "{:?}", r.min_state);
+        assert!(
+            r.max_state.iter().all(|v| v.is_finite() && *v < 1e6),
+            "{:?}",
+            r.max_state
+        );
+        assert!(r.max_rho.is_finite() && r.max_rho > 0.0);
+        assert!(r.max_torque.iter().all(|v| v.is_finite()));
+    }
+    // Step-size independence to three significant digits.
+    for i in 0..3 {
+        assert_eq!(
+            sig3(fine.max_error[i]),
+            sig3(coarse.max_error[i]),
+            "coordinate {i}"
+        );
+    }
+}
+
+#[test]
+fn a_forty_second_run_does_not_allocate() {
+    let (count, end) = allocations(|| {
+        let mut arc = controller();
+        simulate_closed_loop(
+            &BoomCrane,
+            &mut arc,
+            &Constant(q_d()),
+            &State::at_rest(setup::q0()),
+            &SimConfig::new(1e-3, 40_000),
+            &mut |_s: &Sample<'_, 3, SVector<f64, 4>>| {},
+        )
+    });
+    assert!(end.is_ok());
+    assert_eq!(count, 0);
+    // The counter counts.
+    assert_eq!(allocations(|| vec![0u8; 4]).0, 1);
+}
