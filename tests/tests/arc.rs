@@ -450,6 +450,22 @@ fn closed_loop_on_the_boom_crane_of_section_5() {
         assert!(r.max_rho.is_finite() && r.max_rho > 0.0);
         assert!(r.max_torque.iter().all(|v| v.is_finite()));
     }
+    // The figures themselves (rad, m, rad): 3.63°, 0.0265 m, 1.31°.
+    assert!(
+        (fine.max_error[0] - 0.063421).abs() < 1e-5,
+        "{:?}",
+        fine.max_error
+    );
+    assert!(
+        (fine.max_error[1] - 0.026535).abs() < 1e-5,
+        "{:?}",
+        fine.max_error
+    );
+    assert!(
+        (fine.max_error[2] - 0.022811).abs() < 1e-5,
+        "{:?}",
+        fine.max_error
+    );
     // Step-size independence to three significant digits.
     for i in 0..3 {
         assert_eq!(
@@ -477,4 +493,70 @@ fn a_forty_second_run_does_not_allocate() {
     assert_eq!(count, 0);
     // The counter counts.
     assert_eq!(allocations(|| vec![0u8; 4]).0, 1);
+}
+
+#[test]
+fn lyapunov_solution_and_conditions_of_section_5() {
+    use eldyn_runtime::control::arc::conditions::{check, lyapunov_companion, AlongRun};
+    // P of the Lyapunov equation: residual AᵀP + PA + Q = 0 for a hand-picked A.
+    let (k1, k2) = (3.0, 2.5);
+    let q = Matrix2::new(2.0, 0.3, 0.3, 1.0);
+    let p = lyapunov_companion(k1, k2, &q);
+    let a = Matrix2::new(0.0, 1.0, -k1, -k2);
+    assert!((a.transpose() * p + p * a + q).norm() < 1e-14);
+    // The §5 set-up, with H = [1 1] (a row; the paper prints a column).
+    let arc = controller();
+    let p = lyapunov_companion(12_000.0, 1500.0, &setup::q_lyapunov());
+    let mut along = AlongRun::new(&p);
+    simulate_closed_loop(
+        &BoomCrane,
+        &mut controller(),
+        &Constant(q_d()),
+        &State::at_rest(setup::q0()),
+        &SimConfig::new(1e-3, 40_000),
+        &mut |s: &Sample<'_, 3, SVector<f64, 4>>| {
+            along.observe(&arc, &BoomCrane, &s.state.q).unwrap();
+        },
+    )
+    .unwrap();
+    assert_eq!(along.count, 40_001);
+    let verdicts = check(&arc, &setup::h(), &setup::q_lyapunov(), setup::E1, &along);
+    for v in &verdicts {
+        eprintln!(
+            "{:<18} {:<55} {:>12.6e} vs {:>12.6e}: {}",
+            v.name, v.inequality, v.lhs, v.rhs, v.holds
+        );
+    }
+    let get = |name: &str| *verdicts.iter().find(|v| v.name == name).unwrap();
+    // K₁ = [1 1]·15·400[1 1]ᵀ = 12000, K₂ = 1500.
+    assert_eq!(get("k1_positive").lhs, 12_000.0);
+    assert_eq!(get("k2_positive").lhs, 1500.0);
+    // A's eigenvalues (−1500 ± √(1500² − 48000))/2: the slow one ≈ −8.05.
+    let slow = 0.5 * (-1500.0 + (1500.0f64 * 1500.0 - 48_000.0).sqrt());
+    assert!((get("a_hurwitz").lhs - slow).abs() < 1e-9);
+    assert!(get("a_hurwitz").holds && get("p_positive").holds);
+    // β = 3 > 1 + 1/(1 − 0.5) = 3 fails: the paper's β sits on the boundary of (21e).
+    assert_eq!(get("beta").rhs, 3.0);
+    assert!(!get("beta").holds);
+    assert!(get("gamma2_ge_gamma1").holds);
+    // Assumption 2 holds along the run but not for all q: M_au = [−m_p P_L q2 sin(q1 − q3); 0]
+    // vanishes at q1 = q3. The run's smallest value is at q(0): 0.5·0.8·0.1·sin(0.1).
+    let a2 = get("assumption2");
+    assert!(a2.holds);
+    assert!((a2.lhs - 0.04 * 0.1f64.sin()).abs() < 1e-12, "{a2:?}");
+    let singular_q = Vector3::new(0.7, 0.5, 0.7);
+    assert_eq!(
+        Partition::<3, 2, 1>::of::<BoomCrane>()
+            .unwrap()
+            .blocks(&BoomCrane.mass_matrix(&singular_q))
+            .au
+            .norm(),
+        0.0
+    );
+    // ‖PBg‖ stays far below the E₁ = 1 the paper reports.
+    let e1 = get("e1_bound");
+    assert!(e1.holds && e1.lhs < 1e-4, "{e1:?}");
+    // Assumption 3: with m̂_p/m_p = 0.9 and Ĵ/J = 0.923 the mismatch stays well below 0.5.
+    let a3 = get("assumption3");
+    assert!(a3.holds && a3.lhs > 0.0 && a3.lhs < 0.5, "{a3:?}");
 }

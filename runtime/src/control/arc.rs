@@ -52,6 +52,8 @@ use crate::math;
 use crate::model::Model;
 use crate::underactuated::{InputGain, Partition, UnderactuatedError};
 
+pub mod conditions;
+
 /// The adaptive state [θ̂₀, θ̂₁, θ̂₂, γ] of (20)–(21).
 pub type ArcState = SVector<f64, 4>;
 
