@@ -447,8 +447,15 @@ fn closed_loop_on_the_boom_crane_of_section_5() {
             "{:?}",
             r.max_state
         );
-        assert!(r.max_rho.is_finite() && r.max_rho > 0.0);
-        assert!(r.max_torque.iter().all(|v| v.is_finite()));
+        // Measured: max θ̂ = (367.1, 95.67, 56.29), max γ = 59.59, max ρ = 797.2,
+        // max |τ| = (320.0, 20.28) N·m / N.
+        assert!(r.max_rho > 700.0 && r.max_rho < 900.0, "{}", r.max_rho);
+        assert!((r.max_state[0] - 367.12).abs() < 0.1, "{:?}", r.max_state);
+        assert!(
+            r.max_torque[0] < 330.0 && r.max_torque[1] < 21.0,
+            "{:?}",
+            r.max_torque
+        );
     }
     // The figures themselves (rad, m, rad): 3.63°, 0.0265 m, 1.31°.
     assert!(
@@ -559,4 +566,47 @@ fn lyapunov_solution_and_conditions_of_section_5() {
     // Assumption 3: with m̂_p/m_p = 0.9 and Ĵ/J = 0.923 the mismatch stays well below 0.5.
     let a3 = get("assumption3");
     assert!(a3.holds && a3.lhs > 0.0 && a3.lhs < 0.5, "{a3:?}");
+}
+
+#[test]
+fn sampled_law_tracks_the_continuous_one() {
+    // Zero-order hold at every step of 1e-4 s with the exact discretisation of (21): the
+    // errors on [20, 40] s agree with the continuous law's to 1e-3 relative.
+    use eldyn_runtime::Sampling;
+    let h = 1e-4;
+    let steps = 400_000;
+    let mut cfg = SimConfig::new(h, steps);
+    cfg.sampling = Sampling::ZeroOrderHold { steps: 1 };
+    let mut arc = controller();
+    let mut max_error = [0.0f64; 3];
+    let (count, end) = allocations(|| {
+        simulate_closed_loop(
+            &BoomCrane,
+            &mut arc,
+            &Constant(q_d()),
+            &State::at_rest(setup::q0()),
+            &cfg,
+            &mut |s: &Sample<'_, 3, SVector<f64, 4>>| {
+                assert_eq!(s.applied[2], 0.0);
+                if s.t >= 20.0 - 1e-9 {
+                    for (m, (qd, q)) in max_error
+                        .iter_mut()
+                        .zip(s.reference.q.iter().zip(s.state.q.iter()))
+                    {
+                        *m = m.max((qd - q).abs());
+                    }
+                }
+            },
+        )
+    });
+    assert!(end.is_ok());
+    assert_eq!(count, 0);
+    let continuous = [0.063421, 0.026535, 0.022811];
+    for (m, c) in max_error.iter().zip(continuous.iter()) {
+        assert!((m - c).abs() < 1e-3 * c, "{max_error:?}");
+    }
+    // reset restores θ̂ᵢ(0) = γ(0) = 10 and the clock.
+    assert!(arc.state().iter().any(|v| (v - 10.0).abs() > 1.0));
+    arc.reset();
+    assert_eq!(arc.state(), SVector::<f64, 4>::from_element(10.0));
 }
