@@ -12,6 +12,8 @@
 //! - the joint-space controllers of Kelly, Santibáñez & Loría, Parts II–III and Ch. 13
 //!   ([`control`]), with gain-tuning checks ([`control::tuning`]) and an equilibrium solver
 //!   ([`control::equilibrium`]);
+//! - the actuated/unactuated partition of underactuated models ([`underactuated`]) and the
+//!   adaptive-robust controller of Roy & Baldi ([`control::arc`]);
 //! - reference trajectories ([`trajectory`]) and closed-loop simulation with sampling,
 //!   zero-order hold and saturation ([`simulate_closed_loop`]).
 //!

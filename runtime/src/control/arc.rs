@@ -453,6 +453,11 @@ pub mod boom_crane {
 
     /// The §5 gains: Υ_a = 50 I₂, Υ_u = 50[1 1]ᵀ, Γ_a = 400 I₂, Γ_u = 400[1 1]ᵀ, Λ = 15 I₂,
     /// ε = 1, E = 0.5, η = (3, 4, 1), ζ = (1, 4, 1), β = 3, γ₀ = 2, γ₁ = γ₂ = ν = 1.
+    ///
+    /// With E = 0.5 and E₁ = 1, (21e) asks β > 1 + E₁/(1 − E) = 3: the paper's β = 3 sits
+    /// on the boundary of the strict inequality ([`conditions::check`](super::conditions::check)
+    /// reports it as failing). Along the §5 run the quantities E and E₁ bound are far
+    /// smaller (max ‖b b̂⁻¹ − I‖ ≈ 0.105, max ‖PBg‖ ≈ 4.2e-6).
     pub fn gains() -> ArcGains<2, 1> {
         ArcGains {
             upsilon_a: Matrix2::identity() * 50.0,
