@@ -610,3 +610,76 @@ fn sampled_law_tracks_the_continuous_one() {
     arc.reset();
     assert_eq!(arc.state(), SVector::<f64, 4>::from_element(10.0));
 }
+
+#[test]
+fn bad_inputs_and_gains_are_errors() {
+    use eldyn_runtime::control::arc::ArcGains;
+    let arc = controller();
+    let r = Reference::set_point(q_d());
+    let s = arc.state();
+    let nan = Vector3::new(f64::NAN, 0.5, 0.0);
+    assert_eq!(
+        arc.output(&s, 0.0, &Measured::new(nan, Vector3::zeros()), &r),
+        Err(ControlError::NonFiniteInput { what: "q" })
+    );
+    assert_eq!(
+        arc.output(&s, 0.0, &Measured::position_only(setup::q0()), &r),
+        Err(ControlError::MissingVelocity)
+    );
+    let bad_state = SVector::<f64, 4>::new(1.0, f64::INFINITY, 1.0, 2.0);
+    let m = Measured::new(setup::q0(), Vector3::zeros());
+    assert_eq!(
+        arc.output(&bad_state, 0.0, &m, &r),
+        Err(ControlError::NonFiniteInput { what: "state" })
+    );
+    let mut stepped = controller();
+    stepped.step(1.0, &m, &r).unwrap();
+    assert!(matches!(
+        stepped.step(0.5, &m, &r),
+        Err(ControlError::TimeWentBackwards { .. })
+    ));
+    // E must lie in [0, 1); (21c) needs θ̂ᵢ(0) > 0 and γ(0) > ν.
+    let with = |f: &dyn Fn(&mut ArcGains<2, 1>)| {
+        let mut g = setup::gains();
+        f(&mut g);
+        Arc::<Nominal, 3, 2, 1>::new(nominal(), g, SVector::from(setup::INITIAL_STATE))
+    };
+    assert_eq!(
+        with(&|g| g.e = 1.0).unwrap_err(),
+        ControlError::InvalidGain { what: "E" }
+    );
+    assert_eq!(
+        with(&|g| g.epsilon = 0.0).unwrap_err(),
+        ControlError::InvalidGain { what: "epsilon" }
+    );
+    assert!(with(&|g| g.nu = 10.0).is_err());
+    assert!(with(&|g| g.nu = 9.9).is_ok());
+    // Counts that do not match the crane's flags (2 actuated, 1 not).
+    let g0 = setup::gains();
+    let wrong = Arc::<Nominal, 3, 1, 2>::new(
+        nominal(),
+        ArcGains {
+            upsilon_a: SMatrix::identity(),
+            upsilon_u: SMatrix::from_element(1.0),
+            gamma_a: SMatrix::identity(),
+            gamma_u: SMatrix::from_element(1.0),
+            lambda: SMatrix::identity(),
+            epsilon: g0.epsilon,
+            e: g0.e,
+            eta: g0.eta,
+            zeta: g0.zeta,
+            beta: g0.beta,
+            gamma0: g0.gamma0,
+            gamma1: g0.gamma1,
+            gamma2: g0.gamma2,
+            nu: g0.nu,
+        },
+        SVector::from(setup::INITIAL_STATE),
+    );
+    assert!(matches!(
+        wrong,
+        Err(ControlError::Dynamics(
+            DynamicsError::DimensionMismatch { .. }
+        ))
+    ));
+}
