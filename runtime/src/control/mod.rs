@@ -21,6 +21,7 @@ use crate::integrate::OdeState;
 pub use crate::trajectory::Reference;
 
 pub mod adaptive;
+pub mod arc;
 pub mod compensation;
 pub mod computed_torque;
 pub mod equilibrium;
