@@ -283,3 +283,46 @@ fn gains_must_be_symmetric_positive_definite() {
     )
     .is_err());
 }
+
+/// The sampled form (θ̂ by the backward rectangle rule, torque held over each 1 ms step)
+/// stays within 1 % of the continuous Ex. 16.3 run.
+#[test]
+fn sampled_slotine_li_follows_the_continuous_law() {
+    let law = || {
+        AdaptiveSlotineLi::new(
+            Pelican,
+            diag([200.0, 150.0]),
+            diag([3.0, 3.0]),
+            diag([0.004, 0.004, 1.6]),
+            SVector::zeros(),
+        )
+        .unwrap()
+    };
+    let run = |sampling| {
+        let mut l = law();
+        let config = SimConfig {
+            sampling,
+            ..SimConfig::new(1e-3, 20_000)
+        };
+        simulate_closed_loop(
+            &Pelican,
+            &mut l,
+            &SmoothSine::pelican(),
+            &State::at_rest(Vector2::zeros()),
+            &config,
+            &mut |_| {},
+        )
+        .unwrap();
+        l.state()
+    };
+    let continuous = run(eldyn_runtime::Sampling::Continuous);
+    let sampled = run(eldyn_runtime::Sampling::ZeroOrderHold { steps: 1 });
+    for i in 0..3 {
+        assert!(
+            (sampled[i] - continuous[i]).abs() <= 1e-2 * continuous[i].abs(),
+            "θ̂{i}: sampled {} vs continuous {}",
+            sampled[i],
+            continuous[i]
+        );
+    }
+}
