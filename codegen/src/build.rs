@@ -514,11 +514,11 @@ impl Builder {
                 Some(s.bounds)
             }
             Lookup::Missing
-                // Properties 4.1–4.3 are stated for a symmetric M; explicit-form models
-                // with a non-symmetric M̄ get no build-time constants.
+                // The enclosures derive C from a symmetric M (the Christoffel form);
+                // explicit-form models, which give C, get no build-time constants.
                 if self.bounds == BoundsMode::StoredOrComputed
                     && model.dof() <= BUILD_TIME_BOUNDS_MAX_DOF
-                    && model.symmetric_mass =>
+                    && model.explicit_coriolis.is_none() =>
             {
                 Some(crate::bounds::compute_bounds(
                     &model,

@@ -534,3 +534,18 @@ fn bounds_write_stores_the_constants_beside_the_description() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Explicit-form models give C instead of deriving it from a symmetric M, so the
+/// Christoffel-based enclosures do not apply: `eldyn bounds` refuses them instead of printing
+/// unsound numbers.
+#[test]
+fn bounds_refuse_explicit_form_models() {
+    let out = eldyn(&["bounds", "robots/descriptions/citedi.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("citedi.toml") && err.contains("explicit-form"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+}

@@ -181,7 +181,7 @@ fn check_interpreter<M: LinearModel<N, P>, const N: usize, const P: usize>(
     let outputs: Vec<_> = columns.iter().flatten().copied().collect();
     let mut ev = eldyn_codegen::expr::Evaluator::new(&sym.model.graph, &outputs);
     let mut rng = Rng::new(seed);
-    for _ in 0..50 {
+    for _ in 0..STATES {
         let q = random_q::<M, N>(&mut rng);
         let (qd, qdd) = (random::<N>(&mut rng, 2.0), random::<N>(&mut rng, 2.0));
         let mut vars = sym.model.assignment(q.as_slice(), qd.as_slice());

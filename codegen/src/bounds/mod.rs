@@ -878,6 +878,10 @@ impl Objective for Multilinear<'_> {
 /// module documentation. Deterministic: the work is limited by box counts only
 /// ([`BoundsOptions::max_boxes`] per constant). The model's graph is cloned to
 /// differentiate the Christoffel symbols and g, so `model` and `dynamics` are not changed.
+///
+/// The enclosures of C and its derivatives assume the Christoffel form, C derived from a
+/// symmetric M; models in explicit form (`Model::explicit_coriolis`) give C and are not
+/// bounded by the build or by `eldyn bounds`.
 pub fn compute_bounds(model: &Model, dynamics: &Dynamics, options: &BoundsOptions) -> Bounds {
     compute_bounds_with_progress(model, dynamics, options, &mut |_, _| {})
 }

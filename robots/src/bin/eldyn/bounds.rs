@@ -108,6 +108,11 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     let text = String::from_utf8(bytes)
         .map_err(|e| CliError(format!("{display}: the file is not UTF-8 text: {e}")))?;
     let mut model = eldyn_codegen::load_str(&text, &path, &display)?;
+    if model.explicit_coriolis.is_some() {
+        return Err(CliError(format!(
+            "{display}: an explicit-form model (`form = \"explicit\"`) gives C(q, q̇) instead of deriving it from a symmetric M(q); the bound constants of Properties 4.1–4.3 and their enclosures assume the Christoffel form, so eldyn does not compute them for it"
+        )));
+    }
     let dynamics = model.dynamics();
     // Larger trees get a smaller default budget so that a 7-DOF arm finishes well inside a
     // minute; the table says which searches stopped at it.
