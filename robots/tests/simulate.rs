@@ -913,3 +913,51 @@ fn adaptive_runs_log_theta_hat_to_csv_and_plot() {
         .contains("parameter estimate θ̂"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `citedi` tracks seed 002's trajectory (57) by default, and `--trajectory seed002` selects
+/// it anywhere: q_d = q + q̃ read back from the CSV is sin(3.5t)(1 − e^(−0.05t³)).
+#[test]
+fn seed002_trajectory_is_the_citedi_default() {
+    let dir = std::env::temp_dir().join(format!("eldyn-seed002-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (robot, extra) in [
+        ("citedi", &[][..]),
+        ("pelican", &["--trajectory", "seed002"][..]),
+    ] {
+        let csv = dir.join(format!("{robot}.csv"));
+        let out = simulate(
+            &[
+                &[
+                    robot,
+                    "--controller",
+                    "pd",
+                    "--t-end",
+                    "3",
+                    "--csv",
+                    csv.to_str().unwrap(),
+                ][..],
+                extra,
+            ]
+            .concat(),
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (q1, e1, q2, e2) = (col("q.q1"), col("e.q1"), col("q.q2"), col("e.q2"));
+        for line in text.lines().skip(1).step_by(250) {
+            let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            let t = v[0];
+            let qd = (3.5 * t).sin() * (1.0 - (-0.05 * t * t * t).exp());
+            assert!((v[q1] + v[e1] - qd).abs() < 1e-12, "{robot} t = {t}");
+            assert!((v[q2] + v[e2] - qd).abs() < 1e-12, "{robot} t = {t}");
+        }
+    }
+    let out = simulate(&["ur5", "--controller", "pd", "--trajectory", "seed002"]);
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -76,6 +76,42 @@ impl SmoothSine<2> {
     }
 }
 
+impl SmoothSine<2> {
+    /// The trajectory (57) of Moreno-Valenzuela et al. for the CITEDI arm:
+    /// q_d1 = q_d2 = sin(3.5 t)(1 − e^{−0.05 t³}) rad (b = 0, c = 1, ω = 3.5 rad/s, α = 0.05).
+    pub fn seed002() -> Self {
+        SmoothSine {
+            b: SVector::<f64, 2>::zeros(),
+            c: SVector::<f64, 2>::repeat(1.0),
+            omega: SVector::<f64, 2>::repeat(3.5),
+            alpha: 0.05,
+        }
+    }
+}
+
+impl<const N: usize> SmoothSine<N> {
+    /// The third derivative q⃛_d(t), for laws that differentiate the regressor along the
+    /// reference (Ẏ(q_d, q̇_d, q̈_d) needs it).
+    pub fn jerk(&self, t: f64) -> SVector<f64, N> {
+        let a = self.alpha;
+        let e = math::exp(-a * t * t * t);
+        let f = 1.0 - e;
+        let f1 = 3.0 * a * t * t * e;
+        let f2 = (6.0 * a * t - 9.0 * a * a * t * t * t * t) * e;
+        let t3 = t * t * t;
+        let f3 = (6.0 * a - 54.0 * a * a * t3 + 27.0 * a * a * a * t3 * t3) * e;
+        SVector::from_fn(|i, _| {
+            let (b, c, w) = (self.b[i], self.c[i], self.omega[i]);
+            let (sn, cs) = (math::sin(w * t), math::cos(w * t));
+            let s0 = b + c * sn;
+            let s1 = c * w * cs;
+            let s2 = -c * w * w * sn;
+            let s3 = -c * w * w * w * cs;
+            s3 * f + 3.0 * s2 * f1 + 3.0 * s1 * f2 + s0 * f3
+        })
+    }
+}
+
 impl<const N: usize> Trajectory<N> for SmoothSine<N> {
     fn reference(&self, t: f64) -> Reference<N> {
         let e = math::exp(-self.alpha * t * t * t);

@@ -326,3 +326,27 @@ fn sampled_slotine_li_follows_the_continuous_law() {
         );
     }
 }
+
+/// The seed-002 trajectory (57) and its derivatives up to the third, against central
+/// differences of the one below.
+#[test]
+fn seed002_trajectory_and_its_jerk() {
+    use eldyn_runtime::Trajectory;
+    let tr = SmoothSine::seed002();
+    let h = 1e-5;
+    for k in 0..200 {
+        let t = 0.05 + 0.1 * k as f64;
+        let r = tr.reference(t);
+        let exact = (3.5 * t).sin() * (1.0 - (-0.05 * t * t * t).exp());
+        assert!((r.q[0] - exact).abs() < 1e-15 && r.q[0] == r.q[1]);
+        let (p, m) = (tr.reference(t + h), tr.reference(t - h));
+        let fd = |a: f64, b: f64| (a - b) / (2.0 * h);
+        assert!((fd(p.q[0], m.q[0]) - r.qd[0]).abs() < 1e-7);
+        assert!((fd(p.qd[0], m.qd[0]) - r.qdd[0]).abs() < 1e-6);
+        assert!(
+            (fd(p.qdd[0], m.qdd[0]) - tr.jerk(t)[0]).abs() < 1e-5,
+            "t = {t}"
+        );
+    }
+    assert_eq!(tr.jerk(0.0)[0], 0.0);
+}

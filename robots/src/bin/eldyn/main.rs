@@ -20,7 +20,7 @@ USAGE:
     eldyn generate <description file> [--gravity x,y,z]
     eldyn eval <robot | description file> --q a,b,… --qd a,b,… [--qdd a,b,…] [--gravity x,y,z] [--json]
     eldyn simulate <robot> --controller <law> [--kp K] [--kv K] [--ki K] [--lambda λ]
-                   [--a A] [--b B] [--qd a,b,… | --trajectory textbook] [--q0 a,b,…]
+                   [--a A] [--b B] [--qd a,b,… | --trajectory textbook|seed002] [--q0 a,b,…]
                    [--t-end 10] [--dt 1e-3] [--sample-period T] [--torque-limit L]
                    [--gamma Γ] [--theta0 θ] [--eps0 ε] [--window FROM,TO]
                    [--every K] [--csv out.csv] [--plot out.svg] [--json]

@@ -195,6 +195,8 @@ struct Common {
     csv: Option<PathBuf>,
     plot: Option<PathBuf>,
     textbook: bool,
+    /// `--trajectory seed002`, the default on `citedi`.
+    seed002: bool,
     window: Option<(f64, f64)>,
 }
 
@@ -325,16 +327,17 @@ pub(crate) fn parse_law(args: &Args) -> Result<(&'static str, Law), CliError> {
 impl Common {
     fn parse(args: &Args, module: &'static str) -> Result<Common, CliError> {
         let (law_name, law) = parse_law(args)?;
-        let textbook = match args.option("trajectory") {
-            None => false,
-            Some("textbook") => true,
+        let (textbook, seed002) = match args.option("trajectory") {
+            None => (false, false),
+            Some("textbook") => (true, false),
+            Some("seed002") => (false, true),
             Some(other) => {
                 return Err(CliError(format!(
-                    "unknown --trajectory `{other}` (known: textbook)"
+                    "unknown --trajectory `{other}` (known: textbook, seed002)"
                 )))
             }
         };
-        if textbook && args.option("qd").is_some() {
+        if (textbook || seed002) && args.option("qd").is_some() {
             return Err(CliError(
                 "give either --qd or --trajectory, not both".into(),
             ));
@@ -389,6 +392,7 @@ impl Common {
             csv: args.option("csv").map(PathBuf::from),
             plot: args.option("plot").map(PathBuf::from),
             textbook,
+            seed002,
             window: parse_window(args, steps as f64 * dt)?,
         })
     }
@@ -630,13 +634,22 @@ fn generic_scale<M: Model<N>, const N: usize>(
 }
 
 /// The §5.4 trajectory of the textbook for a 2-DOF model.
-fn textbook<const N: usize>(module: &str) -> Result<SmoothSine<N>, CliError> {
+fn textbook<const N: usize>(module: &str, seed002: bool) -> Result<SmoothSine<N>, CliError> {
     if N != 2 {
+        let which = if seed002 {
+            "seed002 is the 2-DOF trajectory (57) of Moreno-Valenzuela et al."
+        } else {
+            "textbook is the 2-DOF trajectory of the textbook's §5.4"
+        };
         return Err(CliError(format!(
-            "--trajectory textbook is the 2-DOF trajectory of the textbook's §5.4; `{module}` has {N} coordinates (give --qd)"
+            "--trajectory {which}; `{module}` has {N} coordinates (give --qd)"
         )));
     }
-    let p = SmoothSine::pelican();
+    let p = if seed002 {
+        SmoothSine::seed002()
+    } else {
+        SmoothSine::pelican()
+    };
     let copy = |v: &SVector<f64, 2>| SVector::<f64, N>::from_iterator(v.iter().copied());
     Ok(SmoothSine {
         b: copy(&p.b),
@@ -730,7 +743,10 @@ fn prepare<'c, M: Model<N> + Copy, const N: usize>(
                 }
             })))
         }
-        None if c.textbook || pelican => Desired::Textbook(textbook::<N>(c.module)?),
+        None if c.seed002 || (c.module == "citedi" && !c.textbook) => {
+            Desired::Textbook(textbook::<N>(c.module, true)?)
+        }
+        None if c.textbook || pelican => Desired::Textbook(textbook::<N>(c.module, false)?),
         None => Desired::Constant(Constant(SVector::from_fn(|i, _| middle(i)))),
     };
     let q0 = initial_position::<M, N>(args)?;
@@ -782,7 +798,10 @@ fn prepare<'c, M: Model<N> + Copy, const N: usize>(
     };
     let all = gains(model, args, c.law, &q0)?;
     // The verdicts of the law's tuning conditions, printed once the run is set up.
-    let norms = crate::check::trajectory_norms(matches!(setup.trajectory, Desired::Textbook(_)));
+    // The §5.4 trajectory's norms; seed 002's trajectory (57) is not the book's.
+    let book_trajectory = matches!(setup.trajectory, Desired::Textbook(_))
+        && !(c.seed002 || (c.module == "citedi" && !c.textbook));
+    let norms = crate::check::trajectory_norms(book_trajectory);
     let checked =
         crate::check::conditions::<M, N>(c.law, &all, &norms, crate::check::DEFAULT_GAMMA);
     let setup = Setup {
