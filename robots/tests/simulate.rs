@@ -914,7 +914,7 @@ fn adaptive_runs_log_theta_hat_to_csv_and_plot() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `citedi` tracks seed 002's trajectory (57) by default, and `--trajectory seed002` selects
+/// `citedi` tracks the trajectory (57) of Moreno-Valenzuela et al. by default, and `--trajectory seed002` selects
 /// it anywhere: q_d = q + q̃ read back from the CSV is sin(3.5t)(1 − e^(−0.05t³)).
 #[test]
 fn seed002_trajectory_is_the_citedi_default() {

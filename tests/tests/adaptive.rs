@@ -327,7 +327,7 @@ fn sampled_slotine_li_follows_the_continuous_law() {
     }
 }
 
-/// The seed-002 trajectory (57) and its derivatives up to the third, against central
+/// The trajectory (57) of Moreno-Valenzuela et al. and its derivatives up to the third, against central
 /// differences of the one below.
 #[test]
 fn seed002_trajectory_and_its_jerk() {

@@ -645,7 +645,7 @@ fn cartesian_robot_is_problem_16_4() {
     }
 }
 
-/// The seed-002 arm: Yθ = M̄q̈ + C̄q̇ + F̄_v q̇ of (53)–(55) with Table 1's θ and the columns
+/// The CITEDI arm of Moreno-Valenzuela et al.: Yθ = M̄q̈ + C̄q̇ + F̄_v q̇ of (53)–(55) with Table 1's θ and the columns
 /// of (56) in the paper's order.
 #[test]
 fn citedi_regressor_is_the_papers() {

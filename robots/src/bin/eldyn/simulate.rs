@@ -212,7 +212,7 @@ struct Summary {
     theta_hat: Option<Vec<f64>>,
 }
 
-/// Statistics of q̃ over a time window (the form in which seed 002 reports its results).
+/// Statistics of q̃ over a time window (the form in which Moreno-Valenzuela et al. report their results).
 #[derive(Clone, Debug)]
 struct WindowStats {
     from: f64,
@@ -798,7 +798,7 @@ fn prepare<'c, M: Model<N> + Copy, const N: usize>(
     };
     let all = gains(model, args, c.law, &q0)?;
     // The verdicts of the law's tuning conditions, printed once the run is set up.
-    // The §5.4 trajectory's norms; seed 002's trajectory (57) is not the book's.
+    // The §5.4 trajectory's norms; the trajectory (57) of Moreno-Valenzuela et al. is not the book's.
     let book_trajectory = matches!(setup.trajectory, Desired::Textbook(_))
         && !(c.seed002 || (c.module == "citedi" && !c.textbook));
     let norms = crate::check::trajectory_norms(book_trajectory);
