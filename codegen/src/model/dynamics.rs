@@ -1,7 +1,7 @@
 //! Derived quantities: ∂M/∂q, Christoffel symbols, C(q, q̇), g(q), fused inverse dynamics.
 
 use super::Model;
-use crate::expr::{NodeId, VarId, VarKind};
+use crate::expr::{NodeId, VarId};
 
 /// Everything generated code needs, derived from M(q) and U(q) of a [`Model`].
 #[derive(Clone, Debug)]
@@ -46,6 +46,11 @@ impl Model {
     /// Derives C, g and τ from M and U. Declares the inputs `v` and `a` on first call.
     pub fn dynamics(&mut self) -> Dynamics {
         let n = self.dof();
+        let (mut v, mut a) = (Vec::new(), Vec::new());
+        for i in 0..n {
+            v.push(self.input(&format!("v{i}")));
+            a.push(self.input(&format!("a{i}")));
+        }
         let g = &mut self.graph;
         let mut dmass = Vec::with_capacity(n * n * n);
         for i in 0..n {
@@ -124,11 +129,6 @@ impl Model {
                 .map(|&qk| g.diff(self.potential, qk))
                 .collect(),
         };
-        let (mut v, mut a) = (Vec::new(), Vec::new());
-        for i in 0..n {
-            v.push(input_var(g, &format!("v{i}")));
-            a.push(input_var(g, &format!("a{i}")));
-        }
         let tau = match &tree {
             Some(tree) if self.explicit_coriolis.is_none() => {
                 let vn: Vec<NodeId> = v.iter().map(|&x| g.var_node(x)).collect();
@@ -183,17 +183,5 @@ impl Model {
         let unknown = self.unknown.clone();
         d.linear = self.linear(&d, unknown.as_deref());
         d
-    }
-}
-
-/// The input variable called `name`, declared on first use.
-fn input_var(g: &mut crate::expr::Graph, name: &str) -> VarId {
-    let found = g
-        .vars()
-        .iter()
-        .position(|v| v.kind == VarKind::Input && v.name == name);
-    match found {
-        Some(i) => VarId(i as u32),
-        None => g.add_var(name, VarKind::Input, None).0,
     }
 }

@@ -266,7 +266,7 @@ impl Model {
         }
         // With the default set, parameters the dynamics is not polynomial in are known.
         loop {
-            let mut expander = Expander::new(&self.graph, &unknown_vars);
+            let mut expander = Expander::new(&unknown_vars);
             let result = (|| {
                 let phi = expander.expand_all(&mut self.graph, &d.tau)?;
                 let y = expander.expand_all(&mut self.graph, &y_out)?;
@@ -359,7 +359,7 @@ struct Expander {
 }
 
 impl Expander {
-    fn new(_g: &Graph, unknown: &[VarId]) -> Expander {
+    fn new(unknown: &[VarId]) -> Expander {
         Expander {
             unknown: unknown.to_vec(),
             memo: BTreeMap::new(),
