@@ -448,6 +448,7 @@ pub fn parse(source: &str, display: &str) -> Result<StoredBounds, Diagnostic> {
         bounds: Bounds {
             robot: raw.robot.into_inner(),
             domain,
+            parameters: Vec::new(),
             textbook,
             tight,
             residual: None,

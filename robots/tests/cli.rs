@@ -272,6 +272,39 @@ fn bounds_json_reproduces_table_5_2_and_has_the_documented_shape() {
     );
 }
 
+/// `--param` certifies the constants over a parameter box as well: the Ex. 15.2 set Ω
+/// gives the book's k_C1 = n² m̄₂ l₁ l̄_c2 and k_g = n(m₁l_c1 + m̄₂l₁ + m̄₂l̄_c2)g, both larger
+/// than at the nominal values; a wrong name or interval is an error naming it.
+#[test]
+fn bounds_over_a_parameter_box() {
+    let omega = "m2=0:2.898,I2=0:0.0125,lc2=0:0.02862";
+    let v = json(&eldyn(&[
+        "bounds", "pelican", "--method", "textbook", "--param", omega, "--json",
+    ]));
+    assert_eq!(v["parameters"]["m2"], serde_json::json!([0.0, 2.898]));
+    assert_eq!(v["parameters"]["lc2"], serde_json::json!([0.0, 0.02862]));
+    assert!((num(&v["textbook"]["kC1"]["certified"]) - 0.0862584).abs() < 1e-7);
+    assert!((num(&v["textbook"]["kg"]["certified"]) - 28.99017).abs() < 1e-5);
+    let nominal = json(&eldyn(&[
+        "bounds", "pelican", "--method", "textbook", "--json",
+    ]));
+    assert_eq!(nominal["parameters"], serde_json::json!({}));
+    assert!(num(&nominal["textbook"]["kg"]["certified"]) < 28.0);
+    for (param, needle) in [
+        ("m9=0:1", "no parameter `m9`"),
+        ("m2=3:1", "`m2`"),
+        ("m2", "expected name=lo:hi"),
+        ("m2=0:1,m2=0:2", "given twice"),
+    ] {
+        let out = eldyn(&["bounds", "pelican", "--param", param]);
+        assert_eq!(out.status.code(), Some(2), "{param}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{param}: {err}");
+    }
+    let out = eldyn(&["bounds", "pelican", "--param", omega, "--write"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
 #[test]
 fn gravity_of_a_tree_can_be_set_by_the_generator_call() {
     let base = [

@@ -350,3 +350,106 @@ fn seed002_trajectory_and_its_jerk() {
     }
     assert_eq!(tr.jerk(0.0)[0], 0.0);
 }
+
+/// Ex. 15.2 requires λ_Max{M}, k_C1 and k_g to hold for every θ in Ω, the box of the
+/// book's parameter bounds m̄₂ = 2.898, Ī₂ = 0.0125, l̄_c2 = 0.02862. eldyn certifies them
+/// over the coordinates and Ω together: Table 4.1's formulas reproduce the book's k_C1 and
+/// k_g exactly, the tight λ_Max is within 1e-4 of the true maximum 0.4413473 (the
+/// book's row sum 0.475 is above it), and the tight constants make every condition C.1–C.4 at least as
+/// permissive as the book's printed constants.
+#[test]
+fn example_15_2_conditions_from_constants_certified_over_omega() {
+    use eldyn_codegen::bounds::{compute_bounds, BoundsOptions, ParameterRange};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../robots/descriptions/pelican.toml");
+    let mut model = eldyn_codegen::load(&path, "pelican.toml").expect("pelican loads");
+    let omega = [("m2", 2.898), ("I2", 0.0125), ("lc2", 0.02862)];
+    let parameters = omega
+        .iter()
+        .map(|&(name, hi)| ParameterRange::new(&model, name, 0.0, hi).expect("a parameter"))
+        .collect();
+    let dynamics = model.dynamics();
+    let b = compute_bounds(
+        &model,
+        &dynamics,
+        &BoundsOptions {
+            parameters,
+            ..BoundsOptions::default()
+        },
+    );
+    let c = |v: &eldyn_codegen::bounds::Value| v.certified().expect("bounded");
+    // Table 4.1 over Ω: k_C1 = n² m̄₂ l₁ l̄_c2 and k_g = n (m₁l_c1 + m̄₂l₁ + m̄₂l̄_c2) g.
+    assert!((c(&b.textbook.k_c1) - 0.0862584).abs() < 1e-7);
+    assert!((c(&b.textbook.k_g) - 28.99017).abs() < 1e-5);
+    // The largest eigenvalue of M over q and Ω, at q₂ = 0 and the upper bounds.
+    let lmax = c(&b.tight.lambda_max);
+    assert!((0.4413473..0.4415).contains(&lmax), "λ_Max {lmax}");
+    // Independent check of soundness: M of Section 5.3.2 at random (q, θ) in the box.
+    let mut rng = eldyn_tests::Rng::new(152);
+    let (l1, lc1, m1, i1) = (0.26, 0.0983, 6.5225, 0.1213);
+    for _ in 0..2000 {
+        let (m2, i2, lc2) = (
+            rng.uniform(0.0, 2.898),
+            rng.uniform(0.0, 0.0125),
+            rng.uniform(0.0, 0.02862),
+        );
+        let (q1, q2) = (rng.uniform(-3.2, 3.2), rng.uniform(-3.2, 3.2));
+        let c2 = q2.cos();
+        let m11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i1 + i2;
+        let m12 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + i2;
+        let m22 = m2 * lc2 * lc2 + i2;
+        let (tr, det) = (m11 + m22, m11 * m22 - m12 * m12);
+        let top = 0.5 * tr + (0.25 * tr * tr - det).max(0.0).sqrt();
+        assert!(top <= lmax, "λmax {top} above the certified {lmax}");
+        // ‖C(q, x)y‖ ≤ k_C1‖x‖‖y‖ with C of Section 5.3.2, h = m₂l₁l_c2 sin q₂.
+        let h = m2 * l1 * lc2 * q2.sin();
+        let (x, y) = (
+            [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
+            [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
+        );
+        let cxy = [-h * x[1] * y[0] - h * (x[0] + x[1]) * y[1], h * x[0] * y[0]];
+        let norm = |v: [f64; 2]| v[0].hypot(v[1]);
+        assert!(norm(cxy) <= c(&b.tight.k_c1) * norm(x) * norm(y));
+        // ‖∂g/∂q‖₂ ≤ k_g, the Jacobian of g of Section 5.3.2.
+        let (a, bb) = ((m1 * lc1 + m2 * l1) * 9.81, m2 * lc2 * 9.81);
+        let c12 = (q1 + q2).cos();
+        let j = [a * q1.cos() + bb * c12, bb * c12, bb * c12, bb * c12];
+        let fro2 = j.iter().map(|v| v * v).sum::<f64>();
+        let det = j[0] * j[3] - j[1] * j[2];
+        let sigma = (0.5 * (fro2 + (fro2 * fro2 - 4.0 * det * det).max(0.0).sqrt())).sqrt();
+        assert!(sigma <= c(&b.tight.k_g), "‖∂g/∂q‖ {sigma}");
+    }
+    let book = ModelBounds {
+        lambda_max_m: 0.475,
+        k_c1: 0.0862584,
+        k_g: 28.99017,
+        ..ModelBounds::default()
+    };
+    let certified = ModelBounds {
+        lambda_max_m: lmax,
+        k_c1: c(&b.tight.k_c1),
+        k_g: c(&b.tight.k_g),
+        ..ModelBounds::default()
+    };
+    assert!(certified.k_g < 0.6 * book.k_g && certified.k_c1 < book.k_c1);
+    let (kp, kv) = (diag([30.0, 30.0]), diag([7.0, 3.0]));
+    let theirs = adaptive_gravity(&kp, &kv, 0.12, 2.01, &book);
+    let ours = adaptive_gravity(&kp, &kv, 0.12, 2.01, &certified);
+    assert!(theirs.holds && ours.holds);
+    for (name, a, b) in [
+        (
+            "C.1 margin",
+            ours.c1.value - ours.c1.bound,
+            theirs.c1.value - theirs.c1.bound,
+        ),
+        ("(15.13)", ours.eps1_upper.value, theirs.eps1_upper.value),
+        ("C.2", ours.c2.value, theirs.c2.value),
+        ("C.3", ours.c3.value, theirs.c3.value),
+        ("C.4", ours.c4.value, theirs.c4.value),
+    ] {
+        assert!(
+            a >= b,
+            "{name}: eldyn's {a} is less permissive than the book's {b}"
+        );
+    }
+}

@@ -134,6 +134,10 @@ pub struct Bounds {
     /// The coordinate box, one `(lo, hi)` per coordinate; `None` for a coordinate without
     /// limits (the bounds that depend on it are unbounded).
     pub domain: Vec<Option<(f64, f64)>>,
+    /// The parameter intervals the constants hold over, `(name, lo, hi)`, in the order
+    /// given ([`BoundsOptions::parameters`](super::BoundsOptions::parameters)); empty
+    /// when they hold at the description's values only.
+    pub parameters: Vec<(String, f64, f64)>,
     /// Table 4.1.
     pub textbook: TextbookBounds,
     /// Tight constants.

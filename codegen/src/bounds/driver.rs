@@ -171,9 +171,19 @@ pub fn compute_bounds_with_progress(
         domain: domain_box(model, options.domain),
         var_box: var_pt.iter().map(|&x| Interval::point(x)).collect(),
         var_pt,
+        parameters: options
+            .parameters
+            .iter()
+            .map(|p| (p.var.index(), p.lo, p.hi))
+            .collect(),
     };
     let mut jobs = jobs(model, dynamics, &dchris, &dgrav, options);
-    attach_trigonometric_forms(&ctx, dynamics, &mut jobs);
+    // The trigonometric forms are exact in the coordinates at fixed parameter values;
+    // over parameter intervals the graph's enclosures (bisected along the parameters too)
+    // are used instead.
+    if options.parameters.is_empty() {
+        attach_trigonometric_forms(&ctx, dynamics, &mut jobs);
+    }
     // The Christoffel derivatives are the most work: start them first.
     let mut start_order: Vec<usize> = (0..jobs.len()).filter(|&i| !jobs[i].skip).collect();
     start_order.sort_by_key(|&i| std::cmp::Reverse(jobs[i].outputs.len()));
@@ -291,6 +301,11 @@ pub fn compute_bounds_with_progress(
     Bounds {
         robot: model.name.clone(),
         domain: ctx.domain.clone(),
+        parameters: options
+            .parameters
+            .iter()
+            .map(|p| (p.name.clone(), p.lo, p.hi))
+            .collect(),
         textbook,
         tight,
         residual,

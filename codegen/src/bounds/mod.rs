@@ -68,6 +68,17 @@
 //! coordinate without limits is [`Value::Unbounded`]. A quantity that does not depend on a
 //! coordinate ignores it (so an unlimited coordinate is harmless there).
 //!
+//! # Parameters
+//!
+//! By default the constants hold at the description's parameter values. With
+//! [`BoundsOptions::parameters`] they hold uniformly over a box of parameter values as
+//! well, the set Ω that the adaptive laws of Ch. 15 and 16 need (λ_Max{M}, k_C1 and k_g
+//! for every θ ∈ Ω): each ranging parameter a quantity depends on is one more dimension
+//! of its branch-and-bound, bisected like a coordinate. The trigonometric forms are then
+//! not used (they are exact in the coordinates at fixed parameter values); the graph's
+//! interval and affine enclosures are, which is tight for small models and looser for
+//! long chains. Trees built from URDF have no named parameters.
+//!
 //! # Graph
 //!
 //! ∂cᵢⱼₖ/∂qₗ and ∂gᵢ/∂qⱼ need [`Graph::diff`](crate::expr::Graph::diff), which appends nodes; [`compute_bounds`]
@@ -93,7 +104,7 @@ pub use constants::{
 };
 pub use driver::compute_bounds_with_progress;
 pub use interval::{eval_intervals, next_down, next_up, Interval, IntervalEvaluator};
-pub use options::{domain_box, BoundsOptions, Domain, Method};
+pub use options::{domain_box, BoundsOptions, Domain, Method, ParameterRange};
 pub use residual::residual;
 
 use crate::model::{Dynamics, Model};
@@ -141,6 +152,7 @@ mod tests {
                 domain: domain_box(&model, Domain::Full),
                 var_box: var_pt.iter().map(|&x| Interval::point(x)).collect(),
                 var_pt: var_pt.clone(),
+                parameters: Vec::new(),
             };
             let mut jobs = jobs(
                 &model,

@@ -69,12 +69,15 @@ pub(super) struct Ctx<'a> {
     pub(super) domain: Vec<Option<(f64, f64)>>,
     pub(super) var_box: Vec<Interval>,
     pub(super) var_pt: Vec<f64>,
+    /// Parameters that range over an interval: `(variable index, lo, hi)`.
+    pub(super) parameters: Vec<(usize, f64, f64)>,
 }
 
 /// The outputs of one constant over the coordinates they depend on.
 pub(super) struct Space<'a> {
     pub(super) graph: &'a Graph,
-    /// Coordinate indices the outputs depend on (the box dimensions, ascending).
+    /// The box dimensions: the indices of the coordinates the outputs depend on
+    /// (ascending), then the variable indices of the ranging parameters they depend on.
     pub(super) dims: Vec<usize>,
     /// The root box over `dims`.
     pub(super) root: Vec<Interval>,
@@ -135,6 +138,14 @@ impl<'a> Ctx<'a> {
                     var_box[qv.index()] = Interval::point(x);
                     var_pt[qv.index()] = x;
                 }
+            }
+        }
+        for &(v, lo, hi) in &self.parameters {
+            let node = self.graph.var_node(crate::expr::VarId(v as u32));
+            if reach.get(node.index()).copied().unwrap_or(false) {
+                dims.push(v);
+                root.push(Interval::new(lo, hi));
+                vars.push(v);
             }
         }
         Ok(Space {

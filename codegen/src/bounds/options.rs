@@ -1,6 +1,7 @@
 //! What [`compute_bounds`](super::compute_bounds) is asked for: the coordinate box and
 //! the work limits.
 
+use crate::expr::{VarId, VarKind};
 use crate::model::{CoordinateKind, Model};
 use std::f64::consts::PI;
 
@@ -33,6 +34,60 @@ pub struct BoundsOptions {
     pub tight_tol: f64,
     /// Which constants to compute; the others are reported as not computed.
     pub method: Method,
+    /// Parameter intervals: the constants then hold for every parameter value in their
+    /// product (the set Ω of the adaptive laws of Ch. 15 and 16), not only for the values
+    /// of the description. Empty: the description's values.
+    pub parameters: Vec<ParameterRange>,
+}
+
+/// An interval of one model parameter (see [`BoundsOptions::parameters`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParameterRange {
+    /// The parameter's name in the description.
+    pub name: String,
+    /// Its variable in the model's graph.
+    pub var: VarId,
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+impl ParameterRange {
+    /// The range `lo ≤ name ≤ hi` of a parameter of `model`; `Err` when `model` has no
+    /// parameter of that name (the message lists those it has) or the ends are not finite
+    /// with `lo ≤ hi`.
+    pub fn new(model: &Model, name: &str, lo: f64, hi: f64) -> Result<ParameterRange, String> {
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(format!(
+                "parameter `{name}`: the interval {lo}:{hi} must have finite ends with lo <= hi"
+            ));
+        }
+        let names: Vec<&str> = model
+            .params
+            .iter()
+            .map(|&v| model.graph.var(v).name.as_str())
+            .collect();
+        match model.params.iter().find(|&&v| {
+            model.graph.var(v).name == name && model.graph.var(v).kind == VarKind::Parameter
+        }) {
+            Some(&var) => Ok(ParameterRange {
+                name: name.to_string(),
+                var,
+                lo,
+                hi,
+            }),
+            None if names.is_empty() => Err(format!(
+                "`{}` has no named parameters, so `{name}` cannot be given a range",
+                model.name
+            )),
+            None => Err(format!(
+                "`{}` has no parameter `{name}` (its parameters: {})",
+                model.name,
+                names.join(", ")
+            )),
+        }
+    }
 }
 
 /// Which of the two sets of constants [`compute_bounds`](super::compute_bounds) computes.
@@ -68,6 +123,7 @@ impl Default for BoundsOptions {
             textbook_tol: 1e-7,
             tight_tol: 1e-3,
             method: Method::Both,
+            parameters: Vec::new(),
         }
     }
 }

@@ -4,11 +4,12 @@ use super::constants::{Bounds, Value};
 
 impl Bounds {
     /// The bounds as JSON text:
-    /// `{"robot":…,"domain":[[lo,hi],…],"textbook":{"beta":…,"kM":…,"kC1":…,"kC2":…,"kg":…},
+    /// `{"robot":…,"domain":[[lo,hi],…],"parameters":{"name":[lo,hi],…},"textbook":{"beta":…,"kM":…,"kC1":…,"kC2":…,"kg":…},
     /// "tight":{"lambda_min":…,"lambda_max":…,"kM":…,"kM_prime":…,"kC1":…,"kC2":…,"kg":…,
     /// "k_prime":…},"residual":{"s1":…,"s2":…,"kh1":…,"kh2":…}}`, each value
     /// `{"certified":x,"sampled":y}` or `{"unbounded":"reason"}`; `"residual"` is `null`
-    /// without trajectory bounds, and an unlimited coordinate's domain entry is `null`.
+    /// without trajectory bounds, an unlimited coordinate's domain entry is `null`, and
+    /// `"parameters"` is empty when the constants hold at the description's values only.
     pub fn to_json(&self) -> String {
         let domain: Vec<String> = self
             .domain
@@ -16,6 +17,18 @@ impl Bounds {
             .map(|d| match d {
                 Some((lo, hi)) => format!("[{},{}]", json_number(*lo), json_number(*hi)),
                 None => "null".to_string(),
+            })
+            .collect();
+        let parameters: Vec<String> = self
+            .parameters
+            .iter()
+            .map(|(name, lo, hi)| {
+                format!(
+                    "{}:[{},{}]",
+                    json_string(name),
+                    json_number(*lo),
+                    json_number(*hi)
+                )
             })
             .collect();
         let obj = |items: &[(&str, &Value)]| {
@@ -54,9 +67,10 @@ impl Bounds {
             None => "null".to_string(),
         };
         format!(
-            "{{\"robot\":{},\"domain\":[{}],\"textbook\":{},\"tight\":{},\"residual\":{}}}",
+            "{{\"robot\":{},\"domain\":[{}],\"parameters\":{{{}}},\"textbook\":{},\"tight\":{},\"residual\":{}}}",
             json_string(&self.robot),
             domain.join(","),
+            parameters.join(","),
             textbook,
             tight,
             residual

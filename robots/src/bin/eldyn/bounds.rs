@@ -4,7 +4,9 @@
 
 use crate::args::Args;
 use crate::CliError;
-use eldyn_codegen::bounds::{compute_bounds_with_progress, BoundsOptions, Domain, Method, Value};
+use eldyn_codegen::bounds::{
+    compute_bounds_with_progress, BoundsOptions, Domain, Method, ParameterRange, Value,
+};
 use eldyn_codegen::bounds_file::{self, Provenance};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -16,7 +18,14 @@ const LARGE_DOF: usize = 3;
 const LARGE_MODEL_BOXES: usize = 1500;
 
 /// Options taking a value.
-pub const OPTIONS: &[&str] = &["method", "domain", "qd-max", "qdd-max", "max-boxes"];
+pub const OPTIONS: &[&str] = &[
+    "method",
+    "domain",
+    "qd-max",
+    "qdd-max",
+    "max-boxes",
+    "param",
+];
 
 fn number(args: &Args, name: &str) -> Result<Option<f64>, CliError> {
     match args.option(name) {
@@ -28,6 +37,39 @@ fn number(args: &Args, name: &str) -> Result<Option<f64>, CliError> {
             ))),
         },
     }
+}
+
+/// `--param name=lo:hi,…`: the parameter box Ω the constants must hold over.
+fn parameter_ranges(
+    model: &eldyn_codegen::model::Model,
+    spec: &str,
+) -> Result<Vec<ParameterRange>, CliError> {
+    let mut ranges: Vec<ParameterRange> = Vec::new();
+    for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let bad = || {
+            CliError(format!(
+                "--param: expected name=lo:hi (e.g. m2=0:2.898), got `{item}`"
+            ))
+        };
+        let (name, range) = item.split_once('=').ok_or_else(bad)?;
+        let (lo, hi) = range.split_once(':').ok_or_else(bad)?;
+        let lo: f64 = lo.trim().parse().map_err(|_| bad())?;
+        let hi: f64 = hi.trim().parse().map_err(|_| bad())?;
+        let name = name.trim();
+        if ranges.iter().any(|r| r.name == name) {
+            return Err(CliError(format!("--param: `{name}` is given twice")));
+        }
+        ranges.push(
+            ParameterRange::new(model, name, lo, hi)
+                .map_err(|e| CliError(format!("--param: {e}")))?,
+        );
+    }
+    if ranges.is_empty() {
+        return Err(CliError(
+            "--param: expected at least one name=lo:hi".to_string(),
+        ));
+    }
+    Ok(ranges)
 }
 
 /// The description file of a bundled robot name, or the path given.
@@ -113,6 +155,14 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
             "{display}: an explicit-form model (`form = \"explicit\"`) gives C(q, q̇) instead of deriving it from a symmetric M(q); the bound constants of Properties 4.1–4.3 and their enclosures assume the Christoffel form, so eldyn does not compute them for it"
         )));
     }
+    if let Some(spec) = args.option("param") {
+        if write {
+            return Err(CliError(
+                "--write stores the constants at the description's parameter values, which the build emits as BOUNDS; drop --param".into(),
+            ));
+        }
+        options.parameters = parameter_ranges(&model, spec)?;
+    }
     let dynamics = model.dynamics();
     // Larger trees get a smaller default budget so that a 7-DOF arm finishes well inside a
     // minute; the table says which searches stopped at it.
@@ -191,6 +241,14 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
         })
         .collect();
     println!("{}: domain {}", b.robot, domain.join(" × "));
+    if !b.parameters.is_empty() {
+        let omega: Vec<String> = b
+            .parameters
+            .iter()
+            .map(|(name, lo, hi)| format!("{name} ∈ [{lo}, {hi}]"))
+            .collect();
+        println!("  for every parameter value in Ω: {}", omega.join(", "));
+    }
     println!(
         "  {:<12} {:>14} {:>14} {:>8}",
         "constant", "certified", "sampled", "gap"

@@ -30,8 +30,8 @@ USAGE:
     eldyn regressor <robot | description file> [--unknown a,b,…] [--q …] [--qd …] [--qdd …]
                     [--gravity x,y,z] [--json]
     eldyn bounds <robot | description file> [--method textbook|tight|both]
-                 [--domain full|limits] [--qd-max X] [--qdd-max Y] [--max-boxes N] [--json]
-                 [--write]
+                 [--domain full|limits] [--qd-max X] [--qdd-max Y] [--max-boxes N]
+                 [--param name=lo:hi,…] [--json] [--write]
 
 COMMANDS:
     list        the bundled robots (robots/descriptions) with their coordinates
