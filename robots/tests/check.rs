@@ -233,3 +233,46 @@ fn an_arm_whose_lambda_min_is_not_certified_reports_it() {
     assert_eq!(k["holds"], true);
     assert_eq!(k["textbook"]["holds"], false);
 }
+
+/// C.1–C.4 of Ch. 15 over Ex. 15.2's parameter box Ω: the textbook column reproduces the
+/// book's numbers from Table 4.1's constants over Ω (C.3 0.12365 from k_g = 28.99017,
+/// C.4 from k_C1 = 0.0862584), the tight column is more permissive, ε₀ = 0.12 passes and
+/// the book's second experiment, ε₀ = 5, fails C.2–C.4 as the book says it does.
+#[test]
+fn adaptive_gravity_over_the_parameter_box_of_example_15_2() {
+    let omega = "m2=0:2.898,I2=0:0.0125,lc2=0:0.02862";
+    let args = [
+        "check",
+        "pelican",
+        "--controller",
+        "adaptive-gravity",
+        "--param",
+        omega,
+    ];
+    let v = json(&args);
+    assert_eq!(v["holds"], true);
+    assert_eq!(v["parameters"]["m2"], serde_json::json!([0.0, 2.898]));
+    let c1 = condition(&v, "c1");
+    assert!((c1["textbook"]["rhs"].as_f64().unwrap() - 28.99017).abs() < 1e-5);
+    assert!(c1["rhs"].as_f64().unwrap() < 15.0);
+    let c3 = condition(&v, "c3");
+    assert_eq!(c3["relation"], "<");
+    assert_eq!(c3["lhs"], 0.12);
+    assert!((c3["textbook"]["rhs"].as_f64().unwrap() - 0.123653).abs() < 1e-6);
+    assert!(c3["rhs"].as_f64().unwrap() > 1.8);
+    let c2 = condition(&v, "c2");
+    // λ_Max over Ω is 0.44135, below the book's 0.475: C.2 is above its 0.56055.
+    assert!(c2["rhs"].as_f64().unwrap() > 0.56055);
+    let mut five = args.to_vec();
+    five.extend(["--eps0", "5"]);
+    let v = json(&five);
+    assert_eq!(v["holds"], false);
+    for c in ["c2", "c3", "c4"] {
+        assert_eq!(condition(&v, c)["holds"], false, "{c}");
+    }
+    let without = eldyn(&["check", "pelican", "--controller", "adaptive-gravity"]);
+    assert_eq!(without.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&without.stderr).contains("--param"));
+    let misplaced = eldyn(&["check", "pelican", "--controller", "pd", "--param", omega]);
+    assert_eq!(misplaced.status.code(), Some(2));
+}

@@ -961,3 +961,41 @@ fn seed002_trajectory_is_the_citedi_default() {
     assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--unknown` names the estimated set; the generated regressor fixes it, so the
+/// description's set (in any order) runs and another set is refused with a way out.
+#[test]
+fn unknown_set_of_an_adaptive_run_is_the_descriptions() {
+    let run = |unknown: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_eldyn"))
+            .args([
+                "simulate",
+                "pelican",
+                "--controller",
+                "adaptive-slotine-li",
+                "--t-end",
+                "0.5",
+                "--unknown",
+                unknown,
+                "--json",
+            ])
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .output()
+            .expect("eldyn runs")
+    };
+    let ok = run("lc2,m2,I2");
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
+    assert_eq!(v["theta_hat"].as_array().map(Vec::len), Some(3));
+    let other = run("m2");
+    assert_eq!(other.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        err.contains("unknown = [") && err.contains("eldyn regressor pelican --unknown m2"),
+        "{err}"
+    );
+}

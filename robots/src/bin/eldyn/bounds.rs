@@ -40,7 +40,7 @@ fn number(args: &Args, name: &str) -> Result<Option<f64>, CliError> {
 }
 
 /// `--param name=lo:hi,…`: the parameter box Ω the constants must hold over.
-fn parameter_ranges(
+pub(crate) fn parameter_ranges(
     model: &eldyn_codegen::model::Model,
     spec: &str,
 ) -> Result<Vec<ParameterRange>, CliError> {
@@ -73,7 +73,7 @@ fn parameter_ranges(
 }
 
 /// The description file of a bundled robot name, or the path given.
-fn description(target: &str) -> Result<(PathBuf, String), CliError> {
+pub(crate) fn description(target: &str) -> Result<(PathBuf, String), CliError> {
     if let Some(module) = eldyn_robots::module_of(target) {
         let i = eldyn_robots::MODULE_NAMES
             .iter()

@@ -31,6 +31,9 @@ pub const OPTIONS: &[&str] = &[
     "gamma",
     "qd-max",
     "qdd-max",
+    "param",
+    "eps0",
+    "eps1",
 ];
 
 /// Flags of `eldyn check`.
@@ -81,6 +84,9 @@ pub struct Condition {
     pub textbook: Option<Side>,
     /// A caveat, e.g. that λmin{M} is not certified positive.
     pub note: Option<String>,
+    /// `lhs < rhs` instead of `lhs > rhs`: conditions that bound a gain from above by
+    /// an expression in the model constants (C.2–C.4 of Ch. 15 bound ε₀).
+    pub below: bool,
 }
 
 /// What `check` found for a law on a model.
@@ -95,6 +101,9 @@ pub enum Checked {
         domain: Vec<(f64, f64)>,
         /// Every condition, in the order of the runtime's verdict.
         list: Vec<Condition>,
+        /// The parameter box Ω the constants also hold over, `(name, lo, hi)`; empty for
+        /// the description's values.
+        parameters: Vec<(String, f64, f64)>,
     },
 }
 
@@ -122,6 +131,7 @@ fn plain(
         tight: side(i, Vec::new()),
         textbook: None,
         note: None,
+        below: false,
     }
 }
 
@@ -142,6 +152,7 @@ fn both(
         tight: side(tight.0, constants(tight.1)),
         textbook: textbook.map(|(i, b)| side(i, constants(b))),
         note: None,
+        below: false,
     }
 }
 
@@ -272,7 +283,7 @@ pub fn conditions<M: Model<N>, const N: usize>(
         return Checked::NoConditions;
     }
     if law == Law::AdaptiveGravity {
-        return Checked::NoBounds("C.1–C.4 of Ch. 15 need λ_Max{M}, k_C1 and k_g uniformly over the parameter set Ω, which the stored constants (at the description's parameters) are not; evaluate them with eldyn_runtime::control::tuning::adaptive_gravity");
+        return Checked::NoBounds("C.1–C.4 of Ch. 15 need λ_Max{M}, k_C1 and k_g uniformly over the parameter set Ω, which the stored constants (at the description's parameters) are not; give Ω with --param name=lo:hi,… (e.g. --param m2=0:2.898,I2=0:0.0125,lc2=0:0.02862 for Ex. 15.2)");
     }
     let Some(bounds) = M::BOUNDS else {
         return Checked::NoBounds("the model has no certified bound constants (Model::BOUNDS is None): run `eldyn bounds <description> --write` and rebuild");
@@ -460,6 +471,7 @@ pub fn conditions<M: Model<N>, const N: usize>(
     Checked::Conditions {
         domain: bounds.domain.to_vec(),
         list,
+        parameters: Vec::new(),
     }
 }
 
@@ -588,9 +600,17 @@ pub fn check(args: &Args) -> Result<(), CliError> {
             }
             return Ok(());
         }
-        Checked::Conditions { domain, list } => (domain, list),
+        Checked::Conditions {
+            domain,
+            list,
+            parameters,
+        } => (domain, list, parameters),
     };
-    let (domain, list) = list;
+    let (domain, list, parameters) = list;
+    let omega: Vec<String> = parameters
+        .iter()
+        .map(|(name, lo, hi)| format!("{name} ∈ [{}, {}]", short(*lo), short(*hi)))
+        .collect();
     if args.flag("json") {
         let conditions: Vec<Value> = list
             .iter()
@@ -600,6 +620,7 @@ pub fn check(args: &Args) -> Result<(), CliError> {
                 m.insert("title".into(), json!(c.title));
                 m.insert("inequality".into(), json!(c.inequality));
                 m.insert("lhs".into(), number(c.lhs));
+                m.insert("relation".into(), json!(if c.below { "<" } else { ">" }));
                 for (k, v) in side_json(&c.tight) {
                     m.insert(k, v);
                 }
@@ -621,6 +642,7 @@ pub fn check(args: &Args) -> Result<(), CliError> {
             "robot": module,
             "controller": law_name,
             "domain": domain.iter().map(|(lo, hi)| vec![number(*lo), number(*hi)]).collect::<Vec<_>>(),
+            "parameters": parameters.iter().map(|(n, lo, hi)| (n.clone(), json!([lo, hi]))).collect::<Map<String, Value>>(),
             "conditions": conditions,
             "holds": list.iter().all(|c| c.tight.holds),
         });
@@ -632,9 +654,14 @@ pub fn check(args: &Args) -> Result<(), CliError> {
         .map(|(lo, hi)| format!("[{}, {}]", short(*lo), short(*hi)))
         .collect();
     println!(
-        "{module} {law_name}: {} tuning condition(s), with the bound constants certified over q ∈ {}{}",
+        "{module} {law_name}: {} tuning condition(s), with the bound constants certified over q ∈ {}{}{}",
         list.len(),
         domain_text.join(" × "),
+        if omega.is_empty() {
+            String::new()
+        } else {
+            format!(" and every parameter value in Ω: {}", omega.join(", "))
+        },
         if pelican && law == Law::PdFeedforward {
             " and the §5.4 trajectory's ‖q̇_d‖_M = 2.33, ‖q̈_d‖_M = 9.52 (Ex. 12.5)"
         } else {
@@ -653,19 +680,26 @@ pub fn check(args: &Args) -> Result<(), CliError> {
             let not = if c.tight.holds { "" } else { " not" };
             println!("      K_p and K_v are{not} diagonal");
         } else if c.tight.constants.is_empty() {
-            println!("      {} > {}", short(c.lhs), short(c.tight.rhs));
+            println!(
+                "      {} {} {}",
+                short(c.lhs),
+                if c.below { "<" } else { ">" },
+                short(c.tight.rhs)
+            );
         } else {
             println!(
-                "      certified tight:     {} > {}  with {}: {}",
+                "      certified tight:     {} {} {}  with {}: {}",
                 short(c.lhs),
+                if c.below { "<" } else { ">" },
                 short(c.tight.rhs),
                 constants_text(&c.tight),
                 verdict(c.tight.holds)
             );
             if let Some(t) = &c.textbook {
                 println!(
-                    "      textbook Table 4.1:  {} > {}  with {}: {}",
+                    "      textbook Table 4.1:  {} {} {}  with {}: {}",
                     short(c.lhs),
+                    if c.below { "<" } else { ">" },
                     short(t.rhs),
                     constants_text(t),
                     verdict(t.holds)
@@ -717,9 +751,157 @@ fn checked_model<M: Model<N> + Copy, const N: usize>(
         qd_max: nonneg("qd-max", norms.qd_max)?,
         qdd_max: nonneg("qdd-max", norms.qdd_max)?,
     };
+    if law == Law::AdaptiveGravity && args.option("param").is_some() {
+        return Ok((adaptive_gravity_over_omega::<M, N>(args, &g)?, pelican));
+    }
+    for o in ["param", "eps0", "eps1"] {
+        if args.option(o).is_some() && law != Law::AdaptiveGravity {
+            return Err(CliError(format!(
+                "--{o} is read only by the adaptive-gravity conditions C.1–C.4 (Ch. 15)"
+            )));
+        }
+    }
     let gamma = crate::simulate::scalar(args, "gamma", DEFAULT_GAMMA)?;
     if gamma <= 0.0 {
         return Err(CliError(format!("--gamma: must be positive, got {gamma}")));
     }
     Ok((conditions::<M, N>(law, &g, &trajectory, gamma), pelican))
+}
+
+/// C.1–C.4 and (15.12)–(15.13) of Ch. 15 with λ_Max{M}, k_C1 and k_g certified over the
+/// coordinates and the parameter box Ω of `--param` (computed here from the description,
+/// as `eldyn bounds --param` does). The verdict uses the tight constants; the textbook
+/// column uses Table 4.1's k_C1 and k_g over Ω with the same λ_Max{M}. ε₀ is `--eps0`
+/// (0.12 on the Pelican, Ex. 15.2), ε₁ is `--eps1` (2.01 on the Pelican, Ex. 15.2; else
+/// the middle of the interval (15.13) allows with the tight k_g).
+fn adaptive_gravity_over_omega<M: Model<N>, const N: usize>(
+    args: &Args,
+    g: &Gains<N>,
+) -> Result<Checked, CliError> {
+    use eldyn_codegen::bounds::{compute_bounds, BoundsOptions};
+    let (path, display) = crate::bounds::description(M::NAME)?;
+    let mut model = eldyn_codegen::load(&path, &display)?;
+    let options = BoundsOptions {
+        parameters: crate::bounds::parameter_ranges(&model, args.option("param").unwrap_or(""))?,
+        ..BoundsOptions::default()
+    };
+    let dynamics = model.dynamics();
+    let b = compute_bounds(&model, &dynamics, &options);
+    let certified = |v: &eldyn_codegen::bounds::Value, what: &str| {
+        v.certified()
+            .ok_or_else(|| CliError(format!("{display}: {what} is unbounded over q × Ω: {v:?}")))
+    };
+    let mb = ModelBounds {
+        lambda_min_m: certified(&b.tight.lambda_min, "λmin{M}")?,
+        lambda_max_m: certified(&b.tight.lambda_max, "λ_Max{M}")?,
+        k_c1: certified(&b.tight.k_c1, "k_C1")?,
+        k_g: certified(&b.tight.k_g, "k_g")?,
+        ..ModelBounds::default()
+    };
+    let tb = ModelBounds {
+        k_c1: certified(&b.textbook.k_c1, "Table 4.1's k_C1")?,
+        k_g: certified(&b.textbook.k_g, "Table 4.1's k_g")?,
+        ..mb
+    };
+    let pelican = crate::simulate::is_pelican::<M, N>();
+    let eps0 = crate::simulate::scalar(args, "eps0", if pelican { 0.12 } else { 0.1 })?;
+    // 2λmin{K_p}/k_g, the upper end of (15.13), as the runtime computes it.
+    let eps1_max = tuning::adaptive_gravity(&g.kp, &g.kv, eps0, 3.0, &mb)
+        .eps1_upper
+        .value;
+    let eps1 = crate::simulate::scalar(
+        args,
+        "eps1",
+        if pelican {
+            2.01
+        } else {
+            0.5 * (2.0 + eps1_max)
+        },
+    )?;
+    if !(eps0 > 0.0 && eps1 > 0.0) {
+        return Err(CliError("--eps0 and --eps1 must be positive".into()));
+    }
+    let v = tuning::adaptive_gravity(&g.kp, &g.kv, eps0, eps1, &mb);
+    let vt = tuning::adaptive_gravity(&g.kp, &g.kv, eps0, eps1, &tb);
+    let kg = |b: &ModelBounds| vec![("k_g", b.k_g)];
+    let lm = |b: &ModelBounds| vec![("λ_Max{M}", b.lambda_max_m)];
+    let list = vec![
+        both(
+            "c1",
+            "C.1 (Ch. 15)",
+            "λmin{K_p} > k_g",
+            (&v.c1, &mb),
+            Some((&vt.c1, &tb)),
+            &kg,
+        ),
+        both(
+            "eps1_upper",
+            "(15.13), upper side",
+            "2λmin{K_p}/k_g > ε₁",
+            (&v.eps1_upper, &mb),
+            Some((&vt.eps1_upper, &tb)),
+            &kg,
+        ),
+        plain("eps1_lower", "(15.13), lower side", "ε₁ > 2", &v.eps1_lower),
+        upper_bound_on_eps0(
+            "c2",
+            "C.2 with ε₂ = 2ε₁/(ε₁ − 2) (15.12)",
+            "ε₀ < √(2λmin{K_p}/(ε₂λ_Max{M}))",
+            (&v.c2, &mb),
+            (&vt.c2, &tb),
+            &lm,
+        ),
+        upper_bound_on_eps0(
+            "c3",
+            "C.3",
+            "ε₀ < 2λmin{K_v}[λmin{K_p} − k_g]/λ²_Max{K_v}",
+            (&v.c3, &mb),
+            (&vt.c3, &tb),
+            &kg,
+        ),
+        upper_bound_on_eps0(
+            "c4",
+            "C.4",
+            "ε₀ < λmin{K_v}/(2[k_C1 + 2λ_Max{M}])",
+            (&v.c4, &mb),
+            (&vt.c4, &tb),
+            &|b: &ModelBounds| vec![("k_C1", b.k_c1), ("λ_Max{M}", b.lambda_max_m)],
+        ),
+    ];
+    Ok(Checked::Conditions {
+        domain: b
+            .domain
+            .iter()
+            .map(|d| d.unwrap_or((f64::NEG_INFINITY, f64::INFINITY)))
+            .collect(),
+        list,
+        parameters: b.parameters.clone(),
+    })
+}
+
+/// A condition `ε₀ < X(constants)` of Ch. 15, where the runtime's inequality is
+/// `X > ε₀`: shown with ε₀ on the left and each set of constants' X on the right.
+fn upper_bound_on_eps0(
+    name: &'static str,
+    title: &'static str,
+    inequality: &'static str,
+    tight: (&Inequality, &ModelBounds),
+    textbook: (&Inequality, &ModelBounds),
+    constants: &dyn Fn(&ModelBounds) -> Vec<(&'static str, f64)>,
+) -> Condition {
+    let flip = |i: &Inequality, b: &ModelBounds| Side {
+        rhs: i.value,
+        holds: i.holds,
+        constants: constants(b),
+    };
+    Condition {
+        name,
+        title,
+        inequality,
+        lhs: tight.0.bound,
+        tight: flip(tight.0, tight.1),
+        textbook: Some(flip(textbook.0, textbook.1)),
+        note: None,
+        below: true,
+    }
 }

@@ -59,6 +59,7 @@ pub const OPTIONS: &[&str] = &[
     "theta0",
     "eps0",
     "window",
+    "unknown",
 ];
 
 /// Flags of `eldyn simulate`.
@@ -95,8 +96,8 @@ pub(crate) enum Law {
 }
 
 /// The gain options of any law.
-const GAIN_OPTIONS: [&str; 9] = [
-    "kp", "kv", "ki", "lambda", "a", "b", "gamma", "eps0", "theta0",
+const GAIN_OPTIONS: [&str; 10] = [
+    "kp", "kv", "ki", "lambda", "a", "b", "gamma", "eps0", "theta0", "unknown",
 ];
 
 /// CLI name, law and the gain options it reads, in the order of `eldyn help`.
@@ -130,12 +131,12 @@ pub(crate) const LAWS: &[(&str, Law, &[&str])] = &[
     (
         "adaptive-gravity",
         Law::AdaptiveGravity,
-        &["kp", "kv", "gamma", "eps0", "theta0"],
+        &["kp", "kv", "gamma", "eps0", "theta0", "unknown"],
     ),
     (
         "adaptive-slotine-li",
         Law::AdaptiveSlotineLi,
-        &["kp", "kv", "gamma", "theta0"],
+        &["kp", "kv", "gamma", "theta0", "unknown"],
     ),
 ];
 
@@ -495,12 +496,52 @@ fn adaptation_gain<M: LinearModel<N, P>, const N: usize, const P: usize>(
     Ok(SMatrix::from_diagonal(&d))
 }
 
+/// `--unknown a,b,…`: the parameters the adaptive law estimates. The regressor is generated
+/// code, so the set is the description's `unknown = […]`; another set is an error that says
+/// how to generate it (the list is compared as a set, in any order).
+fn unknown_set<M: LinearModel<N, P>, const N: usize, const P: usize>(
+    args: &Args,
+    c: &Common,
+) -> Result<(), CliError> {
+    let Some(list) = args.option("unknown") else {
+        return Ok(());
+    };
+    let mut asked: Vec<&str> = list
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .collect();
+    asked.sort_unstable();
+    asked.dedup();
+    let mut built: Vec<&str> = M::UNKNOWN.to_vec();
+    built.sort_unstable();
+    if asked == built {
+        return Ok(());
+    }
+    Err(CliError(format!(
+        "--unknown {}: the regressor of `{}` was generated for unknown = [{}] (θ = [{}]); \
+         for another set, write `unknown = [...]` in its description and rebuild \
+         (`eldyn regressor {} --unknown {}` shows the θ that set gives)",
+        asked.join(","),
+        c.module,
+        M::UNKNOWN.join(", "),
+        M::PARAMETERS
+            .iter()
+            .map(|p| p.formula)
+            .collect::<Vec<_>>()
+            .join(", "),
+        c.module,
+        asked.join(","),
+    )))
+}
+
 /// The adaptive laws of Part IV on a model with a linear parameterization.
 fn simulate_adaptive<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>(
     model: M,
     args: &Args,
     c: &Common,
 ) -> Result<Summary, CliError> {
+    unknown_set::<M, N, P>(args, c)?;
     let (setup, all, _) = prepare(&model, args, c)?;
     let gamma = adaptation_gain::<M, N, P>(args, c.law)?;
     let theta0 = match args.option("theta0") {
