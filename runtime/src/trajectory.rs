@@ -36,6 +36,14 @@ pub trait Trajectory<const N: usize> {
     fn reference(&self, t: f64) -> Reference<N>;
 }
 
+/// A reference whose third derivative q⃛_d(t) is known in closed form, for laws that
+/// differentiate the regressor along the reference: Ẏ(q_d, q̇_d, q̈_d) needs q⃛_d
+/// (Moreno-Valenzuela et al., (31); Zergeroglu et al. as written there, (61)).
+pub trait Jerk<const N: usize>: Trajectory<N> {
+    /// q⃛_d(t).
+    fn jerk(&self, t: f64) -> SVector<f64, N>;
+}
+
 /// The constant set point q_d.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Constant<const N: usize>(pub SVector<f64, N>);
@@ -43,6 +51,12 @@ pub struct Constant<const N: usize>(pub SVector<f64, N>);
 impl<const N: usize> Trajectory<N> for Constant<N> {
     fn reference(&self, _t: f64) -> Reference<N> {
         Reference::set_point(self.0)
+    }
+}
+
+impl<const N: usize> Jerk<N> for Constant<N> {
+    fn jerk(&self, _t: f64) -> SVector<f64, N> {
+        SVector::zeros()
     }
 }
 
@@ -130,6 +144,12 @@ impl<const N: usize> Trajectory<N> for SmoothSine<N> {
             r.qdd[i] = s2 * f + 2.0 * s1 * f1 + s0 * f2;
         }
         r
+    }
+}
+
+impl<const N: usize> Jerk<N> for SmoothSine<N> {
+    fn jerk(&self, t: f64) -> SVector<f64, N> {
+        SmoothSine::jerk(self, t)
     }
 }
 

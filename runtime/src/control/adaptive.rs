@@ -54,7 +54,7 @@ macro_rules! estimate_state {
 }
 
 /// Symmetric positive definite check by Cholesky; `what` names the gain in the error.
-fn check_spd<const R: usize>(
+pub(super) fn check_spd<const R: usize>(
     g: &SMatrix<f64, R, R>,
     what: &'static str,
 ) -> Result<(), ControlError> {

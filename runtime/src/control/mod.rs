@@ -27,6 +27,7 @@ pub mod computed_torque;
 pub mod equilibrium;
 pub mod feedforward;
 pub mod filtered;
+pub mod output_feedback;
 pub mod pd;
 pub mod pid;
 pub mod tuning;
@@ -36,6 +37,9 @@ pub use compensation::{PdPlus, SlotineLi};
 pub use computed_torque::{ComputedTorque, ComputedTorquePlus};
 pub use feedforward::{Feedforward, PdFeedforward};
 pub use filtered::{FilteredPd, GravityCompensation};
+pub use output_feedback::{
+    regressor_rate, AdaptiveOutputFeedback, FilterState, OutputFeedbackGains, Zdqk, ZdqkGains,
+};
 pub use pd::{PVelocityFeedback, Pd, PdDesiredGravity, PdGravity};
 pub use pid::{ModifiedPid, Pid};
 
@@ -142,6 +146,14 @@ pub enum ControlError {
         /// Final residual (max norm).
         residual: f64,
     },
+    /// A controller state left the domain its law is defined on (the ZDQK filter of
+    /// Zergeroglu et al. needs |yᵢ| < 1, (58)–(60) of Moreno-Valenzuela et al.).
+    OutsideDomain {
+        /// The offending quantity.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// An error of the dynamics layer.
     Dynamics(DynamicsError),
 }
@@ -174,6 +186,9 @@ impl fmt::Display for ControlError {
                 f,
                 "Newton iteration did not converge after {iterations} iterations (residual {residual})"
             ),
+            ControlError::OutsideDomain { what, value } => {
+                write!(f, "`{what}` = {value} left the domain of the law")
+            }
             ControlError::Dynamics(e) => write!(f, "{e}"),
         }
     }
