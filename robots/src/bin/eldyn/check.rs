@@ -267,6 +267,8 @@ pub fn conditions<M: Model<N>, const N: usize>(
             | Law::PdPlus
             | Law::Feedforward
             | Law::AdaptiveSlotineLi
+            | Law::AdaptiveOutputFeedback
+            | Law::Zdqk
     );
     if !uses_bounds {
         return Checked::NoConditions;

@@ -16,6 +16,9 @@
 
 mod plot;
 mod record;
+mod seed002;
+
+use seed002::simulate_output_feedback;
 
 use crate::args::{parse_vector, Args};
 use crate::CliError;
@@ -25,6 +28,7 @@ use eldyn_runtime::control::{
     PdDesiredGravity, PdFeedforward, PdGravity, PdPlus, Pid, SlotineLi,
 };
 use eldyn_runtime::nalgebra::{SMatrix, SVector};
+use eldyn_runtime::simulate::Sample;
 use eldyn_runtime::trajectory::{Constant, SmoothSine};
 use eldyn_runtime::{
     simulate_closed_loop, Controller, CoordinateKind, LinearModel, Model, Reference, Sampling,
@@ -59,6 +63,10 @@ pub const OPTIONS: &[&str] = &[
     "theta0",
     "eps0",
     "window",
+    "eps",
+    "sigma",
+    "kf",
+    "alpha",
 ];
 
 /// Flags of `eldyn simulate`.
@@ -92,11 +100,13 @@ pub(crate) enum Law {
     FilteredDesiredGravity,
     AdaptiveGravity,
     AdaptiveSlotineLi,
+    AdaptiveOutputFeedback,
+    Zdqk,
 }
 
 /// The gain options of any law.
-const GAIN_OPTIONS: [&str; 9] = [
-    "kp", "kv", "ki", "lambda", "a", "b", "gamma", "eps0", "theta0",
+const GAIN_OPTIONS: [&str; 13] = [
+    "kp", "kv", "ki", "lambda", "a", "b", "gamma", "eps0", "theta0", "eps", "sigma", "kf", "alpha",
 ];
 
 /// CLI name, law and the gain options it reads, in the order of `eldyn help`.
@@ -137,12 +147,24 @@ pub(crate) const LAWS: &[(&str, Law, &[&str])] = &[
         Law::AdaptiveSlotineLi,
         &["kp", "kv", "gamma", "theta0"],
     ),
+    (
+        "adaptive-output-feedback",
+        Law::AdaptiveOutputFeedback,
+        &["kp", "kv", "a", "b", "sigma", "eps", "gamma", "theta0"],
+    ),
+    ("zdqk", Law::Zdqk, &["kp", "kf", "alpha", "gamma", "theta0"]),
 ];
 
 impl Law {
     /// P"D": position is measured, velocity is not.
     fn position_only(self) -> bool {
-        matches!(self, Law::FilteredGravity | Law::FilteredDesiredGravity)
+        matches!(
+            self,
+            Law::FilteredGravity
+                | Law::FilteredDesiredGravity
+                | Law::AdaptiveOutputFeedback
+                | Law::Zdqk
+        )
     }
 
     /// Whether K_p and K_v act on accelerations (premultiplied by M(q)) rather than
@@ -286,7 +308,7 @@ pub(crate) fn scalar(args: &Args, name: &str, default: f64) -> Result<f64, CliEr
 }
 
 /// A positive finite number option.
-fn positive(args: &Args, name: &str, default: f64) -> Result<f64, CliError> {
+pub(crate) fn positive(args: &Args, name: &str, default: f64) -> Result<f64, CliError> {
     let x = scalar(args, name, default)?;
     if x > 0.0 {
         Ok(x)
@@ -417,6 +439,14 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
                 ))
             },
         )??
+    } else if matches!(common.law, Law::AdaptiveOutputFeedback | Law::Zdqk) {
+        eldyn_robots::with_linear_model!(module, simulate_output_feedback(args, &common))
+        .ok_or_else(|| {
+            CliError(format!(
+                "`{}` needs unknown parameters, and `{module}` has none (give `unknown = […]` in its description)",
+                common.law_name
+            ))
+        })??
     } else {
         eldyn_robots::with_model!(module, simulate_model(args, &common))
             .ok_or_else(|| CliError(format!("no typed model for `{module}`")))??
@@ -519,7 +549,9 @@ fn simulate_adaptive<M: LinearModel<N, P> + Copy, const N: usize, const P: usize
         .iter()
         .map(|p| format!("theta_hat.{}", p.name))
         .collect();
-    let theta_values = |theta: &SVector<f64, P>, out: &mut Vec<f64>| out.extend(theta.iter());
+    let theta_values = |x: &Sample<'_, N, SVector<f64, P>>, out: &mut Vec<f64>| {
+        out.extend(x.controller_state.iter())
+    };
     let (summary, theta) = if c.law == Law::AdaptiveGravity {
         let eps0 = positive(args, "eps0", if is_pelican::<M, N>() { 0.12 } else { 0.1 })?;
         let mut law =
@@ -556,6 +588,7 @@ pub(crate) fn short(x: f64) -> String {
 }
 
 /// The reference signal of a run.
+#[derive(Clone, Copy)]
 enum Desired<const N: usize> {
     Constant(Constant<N>),
     Textbook(SmoothSine<N>),
@@ -634,7 +667,10 @@ fn generic_scale<M: Model<N>, const N: usize>(
 }
 
 /// The §5.4 trajectory of the textbook for a 2-DOF model.
-fn textbook<const N: usize>(module: &str, seed002: bool) -> Result<SmoothSine<N>, CliError> {
+pub(crate) fn textbook<const N: usize>(
+    module: &str,
+    seed002: bool,
+) -> Result<SmoothSine<N>, CliError> {
     if N != 2 {
         let which = if seed002 {
             "seed002 is the 2-DOF trajectory (57) of Moreno-Valenzuela et al."
@@ -893,9 +929,11 @@ fn simulate_model<M: Model<N> + Copy, const N: usize>(
         Law::FilteredDesiredGravity => {
             run(model, &mut filtered(GravityCompensation::Desired)?, &setup)
         }
-        Law::AdaptiveGravity | Law::AdaptiveSlotineLi => Err(CliError(format!(
-            "`{name}` needs a model with a linear parameterization"
-        ))),
+        Law::AdaptiveGravity | Law::AdaptiveSlotineLi | Law::AdaptiveOutputFeedback | Law::Zdqk => {
+            Err(CliError(format!(
+                "`{name}` needs a model with a linear parameterization"
+            )))
+        }
     }
 }
 
@@ -917,18 +955,19 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
         controller,
         s,
         &[],
-        &|_: &C::State, _: &mut Vec<f64>| {},
+        &|_: &Sample<'_, N, C::State>, _: &mut Vec<f64>| {},
     )
 }
 
-/// [`run`], logging `extra_names` signals read off the controller state by `extra` too
-/// (the CSV columns after τ, and a third plot panel).
+/// [`run`], logging `extra_names` signals read off each sample (the controller state, or
+/// the estimate computed from it) by `extra` too (the CSV columns after τ, and a third plot
+/// panel).
 fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
     plant: M,
     controller: &mut C,
     s: &Setup<'_, N>,
     extra_names: &[String],
-    extra: &dyn Fn(&C::State, &mut Vec<f64>),
+    extra: &dyn Fn(&Sample<'_, N, C::State>, &mut Vec<f64>),
 ) -> Result<Summary, CliError> {
     let c = s.common;
     let csv = c.csv.as_deref().map(create).transpose()?;
@@ -965,7 +1004,7 @@ fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
                 w.add(x.t, e.as_slice());
             }
             values.clear();
-            extra(x.controller_state, &mut values);
+            extra(x, &mut values);
             rec.record(
                 x.t,
                 x.state.q.as_slice(),
