@@ -7,6 +7,7 @@ mod bench;
 mod bounds;
 mod check;
 mod eval;
+mod excitation;
 mod regressor;
 mod simulate;
 
@@ -22,11 +23,14 @@ USAGE:
     eldyn simulate <robot> --controller <law> [--kp K] [--kv K] [--ki K] [--lambda λ]
                    [--a A] [--b B] [--qd a,b,… | --trajectory textbook|seed002] [--q0 a,b,…]
                    [--t-end 10] [--dt 1e-3] [--sample-period T] [--torque-limit L]
-                   [--gamma Γ] [--theta0 θ] [--eps0 ε] [--window FROM,TO]
+                   [--gamma Γ] [--theta0 θ] [--eps0 ε] [--eps ε] [--sigma σ]
+                   [--kf K] [--alpha a1,a2,a3] [--window FROM,TO]
                    [--every K] [--csv out.csv] [--plot out.svg] [--json]
     eldyn check <robot> --controller <law> [--kp K] [--kv K] [--ki K] [--a A] [--b B]
                 [--q0 a,b,…] [--gamma γ --qd-max X --qdd-max Y] [--json]
     eldyn bench <robot> [--json]
+    eldyn excitation <robot> [--trajectory textbook|seed002 | --qd a,b,…] [--t-end 10]
+                     [--dt 1e-3] [--json]
     eldyn regressor <robot | description file> [--unknown a,b,…] [--q …] [--qd …] [--qdd …]
                     [--gravity x,y,z] [--json]
     eldyn bounds <robot | description file> [--method textbook|tight|both]
@@ -47,7 +51,11 @@ COMMANDS:
                 computed-torque-plus (--lambda), slotine-li, pd-plus, feedforward,
                 pd-feedforward, pd-filtered-gravity, pd-filtered-desired-gravity (P\"D\",
                 no velocity measured; filter --a, --b), adaptive-gravity (--eps0) and
-                adaptive-slotine-li (Part IV: --gamma, --theta0; the summary adds θ̂).
+                adaptive-slotine-li (Part IV: --gamma, --theta0; the summary adds θ̂),
+                adaptive-output-feedback ((28)-(31) of Moreno-Valenzuela et al.: --kp,
+                --kv, --a, --b (A, B of the filter), --sigma, --eps, --gamma, --theta0)
+                and zdqk ((58)-(61): --kp (K_α4), --kf, --alpha, --gamma, --theta0),
+                both from positions only, with the paper's gains on citedi.
                 --window FROM,TO adds the max, min and RMS of q̃ over that window.
                 Gains: one number (times I) or
                 one per coordinate; defaults are the textbook's on the Pelican, else
@@ -64,6 +72,10 @@ COMMANDS:
                 the textbook's Table 4.1 ones, and the verdict; exit 0 either way.
                 pd-feedforward: γ (--gamma, default 2) and the trajectory norms
                 (--qd-max, --qdd-max; Ex. 12.5's 2.33, 9.52 on the Pelican, else 0)
+    excitation  eigenvalues and rank of ∫Y_dᵀY_d dt along a reference (Simpson, step
+                --dt, over [0, --t-end]) and the parameter combinations it cannot
+                identify (null space in reduced row-echelon form); reference as simulate
+                chooses it unless --trajectory or --qd is given
     bench       median time per call of the generated M, C, g, τ of a bundled robot and
                 of the numeric reference (RNEA/CRBA for trees, the interpreter otherwise)
     regressor   the base parameters θ (name, formula, value) of the linear
@@ -113,6 +125,9 @@ fn run(argv: Vec<String>) -> Result<(), CliError> {
         "check" => check::check(&args::Args::parse(&rest, check::OPTIONS, check::FLAGS)?),
         "regressor" => {
             regressor::regressor(&args::Args::parse(&rest, regressor::OPTIONS, &["json"])?)
+        }
+        "excitation" => {
+            excitation::excitation(&args::Args::parse(&rest, excitation::OPTIONS, &["json"])?)
         }
         "bench" => bench::bench(&args::Args::parse(&rest, &[], &["json"])?),
         "simulate" => simulate::simulate(&args::Args::parse(
