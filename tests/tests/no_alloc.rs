@@ -156,3 +156,66 @@ fn adaptive_laws_run_without_allocating() {
     assert!(ok);
     assert_eq!(count, 0, "the adaptive runs allocated {count} times");
 }
+
+/// 60 s of each position-only adaptive law (Moreno-Valenzuela et al. (28)–(31) and ZDQK
+/// (58)–(61)) on the generated CITEDI arm tracking (57), continuous and sampled.
+#[test]
+fn output_feedback_laws_run_without_allocating() {
+    use eldyn_runtime::control::{
+        AdaptiveOutputFeedback, Controller, Measured, OutputFeedbackGains, Zdqk, ZdqkGains,
+    };
+    use eldyn_runtime::nalgebra::Vector2;
+    use eldyn_runtime::trajectory::SmoothSine;
+    use eldyn_runtime::{simulate_closed_loop, SimConfig, State, Trajectory};
+    let arm = eldyn_robots::citedi::Citedi;
+    let traj = SmoothSine::seed002();
+    let mut aof =
+        AdaptiveOutputFeedback::new(arm, traj, OutputFeedbackGains::citedi(), SVector::zeros())
+            .unwrap();
+    let mut zdqk = Zdqk::new(arm, traj, ZdqkGains::citedi(), SVector::zeros()).unwrap();
+    let start = State::at_rest(Vector2::zeros());
+    let mut config = SimConfig::new(1e-3, 60_000);
+    config.measure_velocity = false;
+    let (count, ok) = allocations(|| {
+        let mut theta = 0.0;
+        let a = simulate_closed_loop(&arm, &mut aof, &traj, &start, &config, &mut |s| {
+            let m = Measured::position_only(s.state.q);
+            theta += aof_reader(s.controller_state, s.t, &m, s.reference);
+        });
+        let b = simulate_closed_loop(&arm, &mut zdqk, &traj, &start, &config, &mut |_| {});
+        // Sampled at 1 kHz for 1 s.
+        zdqk.reset();
+        let mut ok = true;
+        for k in 0..1000 {
+            let t = k as f64 * 1e-3;
+            ok &= zdqk
+                .step(
+                    t,
+                    &Measured::position_only(traj.reference(t).q),
+                    &traj.reference(t),
+                )
+                .is_ok();
+        }
+        a.is_ok() && b.is_ok() && ok && theta.is_finite()
+    });
+    assert!(ok);
+    assert_eq!(count, 0, "the output-feedback runs allocated {count} times");
+}
+
+/// θ̂ of (31) summed, read at each logged sample as a user would.
+fn aof_reader(
+    s: &eldyn_runtime::control::FilterState<2, 8>,
+    t: f64,
+    m: &eldyn_runtime::control::Measured<2>,
+    r: &eldyn_runtime::Reference<2>,
+) -> f64 {
+    use eldyn_runtime::control::{AdaptiveOutputFeedback, OutputFeedbackGains};
+    let law = AdaptiveOutputFeedback::new(
+        eldyn_robots::citedi::Citedi,
+        eldyn_runtime::trajectory::SmoothSine::seed002(),
+        OutputFeedbackGains::citedi(),
+        SVector::zeros(),
+    )
+    .unwrap();
+    law.theta_hat(s, t, m, r).unwrap().sum()
+}
