@@ -42,7 +42,7 @@ fn tanh<const N: usize>(v: &SVector<f64, N>) -> SVector<f64, N> {
 }
 
 /// Step of the central differences of [`regressor_rate`] along q, in coordinate units.
-const POSITION_STEP: f64 = 1e-2;
+pub const POSITION_STEP: f64 = 1e-2;
 
 /// Ẏ = dY(q(t), q̇(t), q̈(t))/dt at (q, q̇, q̈) with q⃛ = `qddd`, the rate of the regressor
 /// (friction columns included) along a motion.
@@ -519,7 +519,7 @@ where
         }
         let y = state.filter - self.g.kf.component_mul(&(r.q - m.q));
         for &v in y.iter() {
-            if !(v.abs() < 1.0) {
+            if v.is_nan() || v.abs() >= 1.0 {
                 return Err(ControlError::OutsideDomain {
                     what: "y",
                     value: v,

@@ -959,6 +959,9 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
     )
 }
 
+/// Reads extra logged signals off one sample.
+type Extra<'a, const N: usize, S> = dyn Fn(&Sample<'_, N, S>, &mut Vec<f64>) + 'a;
+
 /// [`run`], logging `extra_names` signals read off each sample (the controller state, or
 /// the estimate computed from it) by `extra` too (the CSV columns after τ, and a third plot
 /// panel).
@@ -967,7 +970,7 @@ fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
     controller: &mut C,
     s: &Setup<'_, N>,
     extra_names: &[String],
-    extra: &dyn Fn(&Sample<'_, N, C::State>, &mut Vec<f64>),
+    extra: &Extra<'_, N, C::State>,
 ) -> Result<Summary, CliError> {
     let c = s.common;
     let csv = c.csv.as_deref().map(create).transpose()?;
