@@ -70,7 +70,7 @@ fn both_laws_give_the_documented_window_figures() {
             theta.iter().all(|x| x.is_finite() && x.abs() < 0.5),
             "{law}: {theta:?}"
         );
-        // The voltages stay within the ±1 V scale of the paper's Figs. 4 and 7.
+        // The voltages stay below 1 V on the ideal plant (docs/seed002.md: 0.79 V at most).
         let u = numbers(&v["max_torque"]);
         assert!(u.iter().all(|x| *x > 0.1 && *x < 1.0), "{law}: {u:?}");
     }
