@@ -519,7 +519,7 @@ where
         }
         let y = state.filter - self.g.kf.component_mul(&(r.q - m.q));
         for &v in y.iter() {
-            if v.is_nan() || v.abs() >= 1.0 {
+            if v.is_nan() || math::abs(v) >= 1.0 {
                 return Err(ControlError::OutsideDomain {
                     what: "y",
                     value: v,
