@@ -14,6 +14,8 @@
 //!   ([`control::equilibrium`]);
 //! - the actuated/unactuated partition of underactuated models ([`underactuated`]) and the
 //!   adaptive-robust controller of Roy & Baldi ([`control::arc`]);
+//! - the position-only adaptive laws of Moreno-Valenzuela et al. (28)–(31) and of
+//!   Zergeroglu et al. as they write it, (58)–(61) ([`control::output_feedback`]);
 //! - reference trajectories ([`trajectory`]) and closed-loop simulation with sampling,
 //!   zero-order hold and saturation ([`simulate_closed_loop`]).
 //!
