@@ -207,3 +207,33 @@ fn excitation_of_a_set_point_names_the_missing_combinations() {
     let out = eldyn(&["excitation", "nosuchrobot"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// Sampled at the paper's 1 kHz (zero-order hold, backward rectangle rule for the states),
+/// both laws stay within 6 % of their continuous window figures.
+#[test]
+fn sampling_at_1_khz_changes_the_window_figures_little() {
+    for law in ["adaptive-output-feedback", "zdqk"] {
+        let args = [
+            "simulate",
+            "citedi",
+            "--controller",
+            law,
+            "--t-end",
+            "60",
+            "--window",
+            "20,60",
+        ];
+        let c = json(&args);
+        let s = json(&[&args[..], &["--sample-period", "0.001"]].concat());
+        for key in ["max", "min"] {
+            let (a, b) = (numbers(&c["window"][key]), numbers(&s["window"][key]));
+            for (x, y) in a.iter().zip(&b) {
+                assert!(x != y, "{law}: sampling changes something");
+                assert!(
+                    (x - y).abs() < 0.06 * x.abs(),
+                    "{law} {key}: {a:?} vs {b:?}"
+                );
+            }
+        }
+    }
+}
