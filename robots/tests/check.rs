@@ -276,3 +276,56 @@ fn adaptive_gravity_over_the_parameter_box_of_example_15_2() {
     let misplaced = eldyn(&["check", "pelican", "--controller", "pd", "--param", omega]);
     assert_eq!(misplaced.status.code(), Some(2));
 }
+
+/// The conditions of Moreno-Valenzuela et al. on the CITEDI arm, from eldyn's constants of
+/// M̄, C̄ and F̄_v of (53)–(55) with Table 1's θ and the trajectory (57). Checked by hand:
+/// μ₁ = 3.5√2 (‖q̇_d‖ of sin 3.5t on both joints), k_C1 = n²·θ5 by (23), γ₂ of (35) and
+/// (37) λmin{F̄_v} = θ8 against k_C1μ₁. The verdicts are findings: (37) fails (the arm's
+/// friction is far below k_C1μ₁), M̄ is not symmetric (K ≠ kI), with K_p = diag(7, 10)
+/// λmin{K_p} is below γ₁, and (57) excites rank 6 of 8.
+#[test]
+fn output_feedback_conditions_on_the_citedi_arm() {
+    let v = json(&[
+        "check",
+        "citedi",
+        "--controller",
+        "adaptive-output-feedback",
+    ]);
+    let k = &v["constants"];
+    let (theta5, theta7, theta8) = (0.0227, 0.0141, 0.0139);
+    let mu1 = num(&k["mu1"]);
+    assert!((mu1 - 3.5 * 2f64.sqrt()).abs() < 1e-4, "μ₁ {mu1}");
+    assert!((num(&k["k_C1"]) - 4.0 * theta5).abs() < 1e-12);
+    let gamma2 = 2.0 * num(&k["k_C1"]) * mu1 + theta7;
+    assert!((num(&k["gamma2"]) - gamma2).abs() < 1e-12);
+    let friction = condition(&v, "friction");
+    assert_eq!(friction["lhs"], theta8);
+    assert!((num(&friction["rhs"]) - 4.0 * theta5 * mu1).abs() < 1e-12);
+    assert_eq!(friction["holds"], false);
+    assert_eq!(condition(&v, "identical_drives")["holds"], false);
+    assert_eq!(condition(&v, "p")["holds"], true);
+    assert_eq!(condition(&v, "kp_exceeds_gamma1")["holds"], false);
+    assert_eq!(condition(&v, "excitation")["lhs"], 6.0);
+    assert_eq!(v["holds"], false);
+    // A larger K_p clears λmin{K_p} > γ₁ and Q₂; nothing else changes.
+    let v = json(&[
+        "check",
+        "citedi",
+        "--controller",
+        "adaptive-output-feedback",
+        "--kp",
+        "20",
+    ]);
+    assert_eq!(condition(&v, "kp_exceeds_gamma1")["holds"], true);
+    assert_eq!(condition(&v, "q2")["holds"], true);
+    assert_eq!(condition(&v, "friction")["holds"], false);
+    let bad = eldyn(&[
+        "check",
+        "citedi",
+        "--controller",
+        "adaptive-output-feedback",
+        "--gamma",
+        "2",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+}

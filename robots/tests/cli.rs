@@ -568,17 +568,34 @@ fn bounds_write_stores_the_constants_beside_the_description() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Explicit-form models give C instead of deriving it from a symmetric M, so the
-/// Christoffel-based enclosures do not apply: `eldyn bounds` refuses them instead of printing
-/// unsound numbers.
+/// Explicit-form models are bounded from the matrices they give: cᵢⱼₖ = ∂C̄_kj/∂q̇ᵢ,
+/// ∂M̄/∂q, and the eigenvalues of the symmetric part M̄* of a non-symmetric M̄ (10) of
+/// Moreno-Valenzuela et al. By hand for the CITEDI arm (53)–(54): β = n(θ1 + 2θ2),
+/// k_M = k_C1 = n²θ5, k_C2 = n³θ5, and λmax{M̄*} is attained at q₂ = 0. `--write` is
+/// refused: the runtime's BOUNDS assume a symmetric M.
 #[test]
-fn bounds_refuse_explicit_form_models() {
-    let out = eldyn(&["bounds", "robots/descriptions/citedi.toml"]);
+fn bounds_of_explicit_form_models() {
+    let v = json(&eldyn(&[
+        "bounds",
+        "robots/descriptions/citedi.toml",
+        "--json",
+    ]));
+    let (t1, t2, t3, t4, t5, t6) = (0.0480, 0.0038, 0.0033, 0.0157, 0.0227, 0.0166);
+    let c = |x: &serde_json::Value| num(&x["certified"]);
+    assert!((c(&v["textbook"]["beta"]) - 2.0 * (t1 + 2.0 * t2)).abs() < 1e-12);
+    assert!((c(&v["textbook"]["kM"]) - 4.0 * t5).abs() < 1e-12);
+    assert!((c(&v["textbook"]["kC1"]) - 4.0 * t5).abs() < 1e-12);
+    assert!((c(&v["textbook"]["kC2"]) - 8.0 * t5).abs() < 1e-12);
+    let (a, b, d) = (t1 + 2.0 * t2, 0.5 * (t3 + t2 + t4 + t5), t6);
+    let top = 0.5 * (a + d) + (0.25 * (a - d) * (a - d) + b * b).sqrt();
+    let lmax = c(&v["tight"]["lambda_max"]);
+    assert!(top <= lmax && lmax < top * (1.0 + 1e-3), "{top} vs {lmax}");
+    assert!(c(&v["tight"]["lambda_min"]) > 0.0);
+    let out = eldyn(&["bounds", "robots/descriptions/citedi.toml", "--write"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("citedi.toml") && err.contains("explicit-form"),
         "{err}"
     );
-    assert!(out.stdout.is_empty());
 }

@@ -163,7 +163,7 @@ pub fn compute_bounds_with_progress(
     progress: &mut dyn FnMut(&str, f64),
 ) -> Bounds {
     let n = model.dof();
-    let (graph, dchris, dgrav) = derivative_graph(model, dynamics);
+    let (graph, derivatives) = derivative_graph(model, dynamics);
     let var_pt = graph.default_assignment();
     let ctx = Ctx {
         graph: &graph,
@@ -177,11 +177,12 @@ pub fn compute_bounds_with_progress(
             .map(|p| (p.var.index(), p.lo, p.hi))
             .collect(),
     };
-    let mut jobs = jobs(model, dynamics, &dchris, &dgrav, options);
+    let mut jobs = jobs(model, dynamics, &derivatives, options);
     // The trigonometric forms are exact in the coordinates at fixed parameter values;
     // over parameter intervals the graph's enclosures (bisected along the parameters too)
     // are used instead.
-    if options.parameters.is_empty() {
+    // They also assume the Christoffel form of a symmetric M.
+    if options.parameters.is_empty() && model.symmetric_mass && model.explicit_coriolis.is_none() {
         attach_trigonometric_forms(&ctx, dynamics, &mut jobs);
     }
     // The Christoffel derivatives are the most work: start them first.
@@ -263,6 +264,8 @@ pub fn compute_bounds_with_progress(
         Err(e) => Value::Unbounded(e.clone()),
     };
     let k_m_prime = match (&lambda_max, &lambda_min) {
+        // A non-symmetric M: sup‖M(q)‖₂ is its own search.
+        _ if !model.symmetric_mass => scaled(&values[12], 1.0),
         (
             Value::Certified {
                 certified: c1,

@@ -114,9 +114,12 @@ use crate::model::{Dynamics, Model};
 /// ([`BoundsOptions::max_boxes`] per constant). The model's graph is cloned to
 /// differentiate the Christoffel symbols and g, so `model` and `dynamics` are not changed.
 ///
-/// The enclosures of C and its derivatives assume the Christoffel form, C derived from a
-/// symmetric M; models in explicit form (`Model::explicit_coriolis`) give C and are not
-/// bounded by the build or by `eldyn bounds`.
+/// A model in explicit form (`Model::explicit_coriolis`) gives C, and may give a
+/// non-symmetric M (the actuator-scale M̄ = K⁻¹M of Moreno-Valenzuela et al.). Its
+/// constants are those of the given matrices: cᵢⱼₖ = ∂C_kj/∂q̇ᵢ, k_M of ∂M/∂q, λmin and
+/// λmax of the symmetric part M* = (M + Mᵀ)/2 (their (10): xᵀMx = xᵀM*x), and
+/// k'_M = sup‖M(q)‖₂ as a search of its own. The build does not emit them as
+/// `Model::BOUNDS` (the runtime's tuning checks assume the textbook's symmetric M).
 pub fn compute_bounds(model: &Model, dynamics: &Dynamics, options: &BoundsOptions) -> Bounds {
     compute_bounds_with_progress(model, dynamics, options, &mut |_, _| {})
 }
@@ -144,7 +147,7 @@ mod tests {
         ] {
             let mut model = crate::load(&dir.join(file), file).expect("load");
             let dynamics = model.dynamics();
-            let (graph, dchris, dgrav) = derivative_graph(&model, &dynamics);
+            let (graph, derivatives) = derivative_graph(&model, &dynamics);
             let var_pt = graph.default_assignment();
             let ctx = Ctx {
                 graph: &graph,
@@ -154,13 +157,7 @@ mod tests {
                 var_pt: var_pt.clone(),
                 parameters: Vec::new(),
             };
-            let mut jobs = jobs(
-                &model,
-                &dynamics,
-                &dchris,
-                &dgrav,
-                &BoundsOptions::default(),
-            );
+            let mut jobs = jobs(&model, &dynamics, &derivatives, &BoundsOptions::default());
             attach_trigonometric_forms(&ctx, &dynamics, &mut jobs);
             let mut state = 0x5eed_u64;
             let mut uniform = || {

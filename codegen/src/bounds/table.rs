@@ -33,12 +33,20 @@ pub(super) struct Job {
     pub(super) skip: bool,
 }
 
-/// The model's graph extended with ∂cᵢⱼₖ/∂qₗ (at ((i·n + j)·n + k)·n + l) and ∂gᵢ/∂qⱼ
-/// (at i·n + j).
-pub(super) fn derivative_graph(
-    model: &Model,
-    dynamics: &Dynamics,
-) -> (Graph, Vec<NodeId>, Vec<NodeId>) {
+/// The graph outputs the searches read beyond the model's own.
+pub(super) struct Derivatives {
+    /// ∂cᵢⱼₖ/∂qₗ at ((i·n + j)·n + k)·n + l.
+    pub(super) dchris: Vec<NodeId>,
+    /// ∂gᵢ/∂qⱼ at i·n + j.
+    pub(super) dgrav: Vec<NodeId>,
+    /// The symmetric part M* = (M + Mᵀ)/2, whose eigenvalues bound xᵀMx: M itself when it
+    /// is symmetric. A model in explicit form may give a non-symmetric M, e.g. the
+    /// actuator-scale M̄ = K⁻¹M of Moreno-Valenzuela et al., whose (10) defines M̄*.
+    pub(super) sym_mass: Vec<NodeId>,
+}
+
+/// The model's graph extended with the [`Derivatives`].
+pub(super) fn derivative_graph(model: &Model, dynamics: &Dynamics) -> (Graph, Derivatives) {
     let n = model.dof();
     let mut graph = model.graph.clone();
     let mut dchris = Vec::with_capacity(n * n * n * n);
@@ -53,17 +61,42 @@ pub(super) fn derivative_graph(
             dgrav.push(graph.diff(dynamics.gravity[i], model.q[j]));
         }
     }
-    (graph, dchris, dgrav)
+    let sym_mass = if model.symmetric_mass {
+        model.mass.clone()
+    } else {
+        let m = &model.mass;
+        let mut sym = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                sym.push(if i == j {
+                    m[i * n + j]
+                } else {
+                    graph.sum_scaled(0.0, &[(m[i * n + j], 0.5), (m[j * n + i], 0.5)])
+                });
+            }
+        }
+        sym
+    };
+    (
+        graph,
+        Derivatives {
+            dchris,
+            dgrav,
+            sym_mass,
+        },
+    )
 }
 
-/// The twelve searches, in the order of the tables (`stats` keeps it).
+/// The searches, in the order of the tables (`stats` keeps it): Table 4.1's five, the
+/// tight seven, and sup‖M(q)‖₂ when M is not symmetric (for a symmetric M it is the
+/// larger of |λmin| and |λmax|).
 pub(super) fn jobs(
     model: &Model,
     dynamics: &Dynamics,
-    dchris: &[NodeId],
-    dgrav: &[NodeId],
+    d: &Derivatives,
     options: &BoundsOptions,
 ) -> Vec<Job> {
+    let (dchris, dgrav) = (&d.dchris[..], &d.dgrav[..]);
     let n = model.dof();
     let textbook = SearchLimits {
         max_boxes: options.max_boxes,
@@ -136,14 +169,14 @@ pub(super) fn jobs(
         job(
             "tight.lambda_max",
             Kind::SymEig { min: false },
-            &model.mass,
+            &d.sym_mass,
             "M",
             tight,
         ),
         job(
             "tight.lambda_min",
             Kind::SymEig { min: true },
-            &model.mass,
+            &d.sym_mass,
             "M",
             tight,
         ),
@@ -182,5 +215,15 @@ pub(super) fn jobs(
             "∂c/∂q",
             tight,
         ),
+        Job {
+            skip: model.symmetric_mass || !options.method.wants("tight.kM_prime"),
+            ..job(
+                "tight.kM_prime",
+                Kind::Multilinear { m: 0 },
+                &model.mass,
+                "M",
+                tight,
+            )
+        },
     ]
 }

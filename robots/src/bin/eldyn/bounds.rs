@@ -150,11 +150,13 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     let text = String::from_utf8(bytes)
         .map_err(|e| CliError(format!("{display}: the file is not UTF-8 text: {e}")))?;
     let mut model = eldyn_codegen::load_str(&text, &path, &display)?;
-    if model.explicit_coriolis.is_some() {
+    if model.explicit_coriolis.is_some() && write {
         return Err(CliError(format!(
-            "{display}: an explicit-form model (`form = \"explicit\"`) gives C(q, q̇) instead of deriving it from a symmetric M(q); the bound constants of Properties 4.1–4.3 and their enclosures assume the Christoffel form, so eldyn does not compute them for it"
+            "{display}: --write stores the constants the build emits as BOUNDS, which assume the textbook's symmetric M; an explicit-form model (`form = \"explicit\"`) gets none, so its constants are not stored"
         )));
     }
+    let explicit = model.explicit_coriolis.is_some();
+    let symmetric = model.symmetric_mass;
     if let Some(spec) = args.option("param") {
         if write {
             return Err(CliError(
@@ -241,6 +243,16 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
         })
         .collect();
     println!("{}: domain {}", b.robot, domain.join(" × "));
+    if explicit {
+        println!(
+            "  explicit form: c_ijk = ∂C_kj/∂q̇_i of the given C{}",
+            if symmetric {
+                ""
+            } else {
+                "; M is not symmetric: λmin, λmax are those of M* = (M + Mᵀ)/2, kM_prime is sup‖M‖₂"
+            }
+        );
+    }
     if !b.parameters.is_empty() {
         let omega: Vec<String> = b
             .parameters

@@ -34,6 +34,10 @@ pub const OPTIONS: &[&str] = &[
     "param",
     "eps0",
     "eps1",
+    "eps",
+    "sigma",
+    "beta",
+    "t-end",
 ];
 
 /// Flags of `eldyn check`.
@@ -573,6 +577,16 @@ pub fn check(args: &Args) -> Result<(), CliError> {
         ))
     })?;
     let (law_name, law) = parse_law(args)?;
+    if law == Law::AdaptiveOutputFeedback {
+        return crate::output_feedback_conditions::check(args, module, law_name);
+    }
+    for o in ["eps", "sigma", "beta", "t-end"] {
+        if args.option(o).is_some() {
+            return Err(CliError(format!(
+                "--{o} is read only by the adaptive-output-feedback conditions (37)–(42)"
+            )));
+        }
+    }
     if law != Law::PdFeedforward {
         for o in ["gamma", "qd-max", "qdd-max"] {
             if args.option(o).is_some() {

@@ -8,6 +8,7 @@ mod bounds;
 mod check;
 mod eval;
 mod excitation;
+mod output_feedback_conditions;
 mod regressor;
 mod simulate;
 
