@@ -79,6 +79,7 @@ pub mod linear;
 pub mod lu;
 pub mod math;
 pub mod model;
+pub mod noise;
 pub mod simulate;
 pub mod trajectory;
 pub mod underactuated;
@@ -93,7 +94,10 @@ pub use integrate::{rk4_step, OdeState, State};
 pub use linear::{LinearModel, Parameter, Parametric};
 pub use lu::Lu;
 pub use model::{Coordinate, CoordinateKind, Model};
-pub use simulate::{simulate_closed_loop, Sampling, SimConfig, SimulationError};
+pub use simulate::{
+    simulate_closed_loop, simulate_disturbed, Disturbance, NoDisturbance, Sampling, SimConfig,
+    SimulationError,
+};
 pub use trajectory::{Reference, Trajectory};
 
 /// Re-export of the linear-algebra crate the generated code writes into.
