@@ -410,6 +410,8 @@ pub mod boom_crane {
     use crate::control::ControlError;
     use crate::math;
     use crate::model::Model;
+    use crate::noise::HeldGaussian;
+    use crate::simulate::SineAndNoise;
 
     /// Boom length P_L = 0.8 m (§5).
     pub const P_L: f64 = 0.8;
@@ -427,6 +429,30 @@ pub mod boom_crane {
     pub const INITIAL_STATE: [f64; 4] = [10.0; 4];
     /// E₁ = 1, the bound ‖PBg‖ ≤ E₁ of (21e) the paper reports (§5).
     pub const E1: f64 = 1.0;
+    /// Amplitude 0.1 of the sine in d_s (§5, after (42)).
+    pub const DISTURBANCE_AMPLITUDE: f64 = 0.1;
+    /// Angular frequency 0.01 rad/s of the sine in d_s (§5).
+    pub const DISTURBANCE_OMEGA: f64 = 0.01;
+    /// Variance 0.002 of the zero-mean Gaussian d_n in d_s (§5).
+    pub const NOISE_VARIANCE: f64 = 0.002;
+
+    /// The disturbance of §5, d_s = (0.1 sin(0.01t) + d_n)[1 1 1]ᵀ, entering (42) as d_s
+    /// does in (1). `noise` = Some((seed, hold)) draws d_n of variance 0.002 from `seed`,
+    /// zero-order held over `hold` seconds (the paper does not state an interval;
+    /// [`crate::noise::DEFAULT_HOLD`] = 1 ms is the usual choice); `None` leaves the sine
+    /// alone. `None` too when `hold` is not finite and positive.
+    pub fn disturbance(noise: Option<(u64, f64)>) -> Option<SineAndNoise<3>> {
+        let noise = match noise {
+            Some((seed, hold)) => Some(HeldGaussian::new(seed, NOISE_VARIANCE, hold)?),
+            None => None,
+        };
+        Some(SineAndNoise {
+            amplitude: DISTURBANCE_AMPLITUDE,
+            omega: DISTURBANCE_OMEGA,
+            noise,
+            direction: Vector3::repeat(1.0),
+        })
+    }
 
     /// H of (16). The paper prints H = [1 1]ᵀ, but H ∈ ℝ^{(n−m)×m} = ℝ^{1×2} for
     /// K₁ = HΛΓ_u and K₂ = HΛΥ_u to be defined; the row H = [1 1] is taken, giving
