@@ -559,6 +559,11 @@ pub fn check(args: &Args) -> Result<(), CliError> {
         ))
     })?;
     let (law_name, law) = parse_law(args)?;
+    if law == Law::Arc {
+        return Err(CliError(
+            "the conditions of Roy & Baldi for `arc` are evaluated along a run: `eldyn simulate boom_crane --controller arc` prints them".into(),
+        ));
+    }
     if law != Law::PdFeedforward {
         for o in ["gamma", "qd-max", "qdd-max"] {
             if args.option(o).is_some() {

@@ -14,6 +14,7 @@
 //! - unactuated coordinates (the boom crane's swing q3) receive zero torque, whatever the law
 //!   commands.
 
+mod arc;
 mod plot;
 mod record;
 
@@ -59,10 +60,12 @@ pub const OPTIONS: &[&str] = &[
     "theta0",
     "eps0",
     "window",
+    "noise-seed",
+    "noise-hold",
 ];
 
 /// Flags of `eldyn simulate`.
-pub const FLAGS: &[&str] = &["json"];
+pub const FLAGS: &[&str] = &["json", "no-noise", "no-disturbance"];
 
 /// The longest run accepted, in integration steps.
 const MAX_STEPS: usize = 100_000_000;
@@ -92,6 +95,8 @@ pub(crate) enum Law {
     FilteredDesiredGravity,
     AdaptiveGravity,
     AdaptiveSlotineLi,
+    /// The adaptive-robust controller of Roy & Baldi with their §5 set-up.
+    Arc,
 }
 
 /// The gain options of any law.
@@ -137,6 +142,7 @@ pub(crate) const LAWS: &[(&str, Law, &[&str])] = &[
         Law::AdaptiveSlotineLi,
         &["kp", "kv", "gamma", "theta0"],
     ),
+    ("arc", Law::Arc, &[]),
 ];
 
 impl Law {
@@ -210,6 +216,8 @@ struct Summary {
     window: Option<WindowStats>,
     /// The final estimate θ̂ of an adaptive law.
     theta_hat: Option<Vec<f64>>,
+    /// The adaptive states, ranges and condition verdicts of `arc`.
+    arc: Option<arc::ArcReport>,
 }
 
 /// Statistics of q̃ over a time window (the form in which Moreno-Valenzuela et al. report their results).
@@ -343,7 +351,7 @@ impl Common {
             ));
         }
         let t_end = positive(args, "t-end", 10.0)?;
-        let dt = positive(args, "dt", 1e-3)?;
+        let dt = positive(args, "dt", if law == Law::Arc { arc::DT } else { 1e-3 })?;
         if dt > t_end {
             return Err(CliError(format!(
                 "--dt ({dt}) must not exceed --t-end ({t_end})"
@@ -408,7 +416,12 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
         ))
     })?;
     let common = Common::parse(args, module)?;
-    let summary = if matches!(common.law, Law::AdaptiveGravity | Law::AdaptiveSlotineLi) {
+    if common.law != Law::Arc {
+        arc::refuse_options(args, common.law_name)?;
+    }
+    let summary = if common.law == Law::Arc {
+        arc::simulate(args, &common)?
+    } else if matches!(common.law, Law::AdaptiveGravity | Law::AdaptiveSlotineLi) {
         eldyn_robots::with_linear_model!(module, simulate_adaptive(args, &common)).ok_or_else(
             || {
                 CliError(format!(
@@ -433,6 +446,9 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
         if let Some(w) = &summary.window {
             out["window"] =
                 json!({"from": w.from, "to": w.to, "max": w.max, "min": w.min, "rms": w.rms()});
+        }
+        if let Some(a) = &summary.arc {
+            a.add_json(&mut out);
         }
         println!("{}", serde_json::to_string(&out)?);
     } else {
@@ -459,6 +475,9 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
                 list(&w.min),
                 list(&w.rms())
             ));
+        }
+        if let Some(a) = &summary.arc {
+            line.push_str(&a.text());
         }
         println!("{line}");
     }
@@ -896,6 +915,10 @@ fn simulate_model<M: Model<N> + Copy, const N: usize>(
         Law::AdaptiveGravity | Law::AdaptiveSlotineLi => Err(CliError(format!(
             "`{name}` needs a model with a linear parameterization"
         ))),
+        // Dispatched to `arc::simulate` before the typed model is chosen.
+        Law::Arc => Err(CliError(
+            "`arc` runs with the set-up of Roy & Baldi §5".into(),
+        )),
     }
 }
 
@@ -1039,5 +1062,6 @@ fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
         t_final,
         window,
         theta_hat: None,
+        arc: None,
     })
 }
