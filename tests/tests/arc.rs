@@ -9,7 +9,8 @@ use eldyn_runtime::simulate::Sample;
 use eldyn_runtime::trajectory::Constant;
 use eldyn_runtime::underactuated::{Block, Partition, UnderactuatedError};
 use eldyn_runtime::{
-    simulate_closed_loop, DynamicsError, LinearModel, Model, Parametric, SimConfig, State,
+    simulate_closed_loop, simulate_disturbed, Disturbance, DynamicsError, LinearModel, Model,
+    NoDisturbance, Parametric, SimConfig, State,
 };
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -378,6 +379,11 @@ struct Run {
 }
 
 fn run(h: f64) -> Run {
+    run_with(h, &NoDisturbance)
+}
+
+/// [`run`] under the disturbance `d` (entering as d_s of (1)).
+fn run_with(h: f64, d: &dyn Disturbance<3>) -> Run {
     let plant = BoomCrane;
     let mut arc = controller();
     let qd = q_d();
@@ -392,12 +398,13 @@ fn run(h: f64) -> Run {
     };
     let probe = controller();
     let initial = State::at_rest(setup::q0());
-    let end = simulate_closed_loop(
+    let end = simulate_disturbed(
         &plant,
         &mut arc,
         &Constant(qd),
         &initial,
         &SimConfig::new(h, steps),
+        d,
         &mut |s: &Sample<'_, 3, SVector<f64, 4>>| {
             if s.t >= 20.0 - 1e-9 {
                 for i in 0..3 {
@@ -682,4 +689,168 @@ fn bad_inputs_and_gains_are_errors() {
             DynamicsError::DimensionMismatch { .. }
         ))
     ));
+}
+
+/// The §5 disturbance: d_n from `seed` held over 1 ms, or the sine alone.
+fn paper_disturbance(seed: Option<u64>) -> impl Disturbance<3> {
+    setup::disturbance(seed.map(|s| (s, 1e-3))).unwrap()
+}
+
+#[test]
+fn noisy_runs_at_several_seeds_stay_within_the_claims_of_section_5() {
+    // d_s = (0.1 sin(0.01t) + d_n)[1 1 1]ᵀ, d_n of variance 0.002 held over 1 ms, at the
+    // default step 1e-4 s; and the sine alone.
+    let deg = std::f64::consts::PI / 180.0;
+    let quiet = run(1e-4);
+    let mut runs = vec![(
+        "sine only".to_string(),
+        run_with(1e-4, &paper_disturbance(None)),
+    )];
+    for seed in 0..4u64 {
+        let r = run_with(1e-4, &paper_disturbance(Some(seed)));
+        runs.push((format!("seed {seed}"), r));
+    }
+    let mut seen: Vec<[f64; 3]> = Vec::new();
+    for (name, r) in &runs {
+        eprintln!("{name}: {r:?}");
+        assert!(r.max_error[0] < 5.0 * deg, "{name}: {:?}", r.max_error);
+        assert!(r.max_error[1] < 0.05, "{name}: {:?}", r.max_error);
+        assert!(r.max_error[2] < 3.0 * deg, "{name}: {:?}", r.max_error);
+        assert!(r.min_state.iter().all(|v| *v > 0.0), "{:?}", r.min_state);
+        assert!(r.max_state.iter().all(|v| *v < 1e4), "{:?}", r.max_state);
+        assert!(r.max_rho < 2000.0 && r.max_torque[0] < 1000.0, "{r:?}");
+        seen.push(r.max_error);
+    }
+    // The disturbance acts: every run differs from the undisturbed one, the seeds from
+    // each other.
+    for (i, a) in seen.iter().enumerate() {
+        assert_ne!(*a, quiet.max_error, "{i}");
+        for b in &seen[i + 1..] {
+            assert_ne!(a, b);
+        }
+    }
+}
+
+#[test]
+fn a_noisy_forty_second_run_does_not_allocate_and_repeats_bit_for_bit() {
+    let go = || {
+        let mut arc = controller();
+        let d = paper_disturbance(Some(11));
+        let (count, end) = allocations(|| {
+            simulate_disturbed(
+                &BoomCrane,
+                &mut arc,
+                &Constant(q_d()),
+                &State::at_rest(setup::q0()),
+                &SimConfig::new(1e-3, 40_000),
+                &d,
+                &mut |s: &Sample<'_, 3, SVector<f64, 4>>| {
+                    assert_eq!(s.applied[2], 0.0);
+                },
+            )
+        });
+        assert_eq!(count, 0);
+        (end.unwrap(), arc.state())
+    };
+    let (a, sa) = go();
+    let (b, sb) = go();
+    for i in 0..3 {
+        assert_eq!(a.q[i].to_bits(), b.q[i].to_bits());
+        assert_eq!(a.qd[i].to_bits(), b.qd[i].to_bits());
+    }
+    for i in 0..4 {
+        assert_eq!(sa[i].to_bits(), sb[i].to_bits());
+    }
+}
+
+#[test]
+fn the_laws_20_21_through_the_controller_for_a_prescribed_motion() {
+    // A prescribed e(t), ė(t) (not a closed loop) fed to the controller as measurements:
+    // its state derivative, integrated by RK4, against (21) written out here from norms
+    // computed by hand from (6), ξ and x, integrated independently at a tenth of the step;
+    // and ρ of (20) from the integrated state at the end.
+    let arc = controller();
+    let qd_ref = q_d();
+    let r_ref = Reference::set_point(qd_ref);
+    let e = |t: f64| {
+        Vector3::new(
+            0.3 * (-t).exp(),
+            0.05 * (2.0 * t).sin(),
+            0.1 * (3.0 * t).cos(),
+        )
+    };
+    let ed = |t: f64| {
+        Vector3::new(
+            -0.3 * (-t).exp(),
+            0.1 * (2.0 * t).cos(),
+            -0.3 * (3.0 * t).sin(),
+        )
+    };
+    let g = setup::gains();
+    let by_hand = |t: f64, y: [f64; 4]| -> [f64; 4] {
+        let (e, ed) = (e(t), ed(t));
+        let r1 = 50.0 * ed[0] + 400.0 * e[0] + 50.0 * ed[2] + 400.0 * e[2];
+        let r2 = 50.0 * ed[1] + 400.0 * e[1] + 50.0 * ed[2] + 400.0 * e[2];
+        let nr = (r1 * r1 + r2 * r2).sqrt();
+        let nx = (e[2] * e[2] + ed[2] * ed[2]).sqrt();
+        let nxi = (e.norm_squared() + ed.norm_squared()).sqrt();
+        let mut d = [0.0; 4];
+        for i in 0..3 {
+            let p = nxi.powi(i as i32);
+            d[i] = g.eta[i] * (nr + nx) * p - g.zeta[i] * y[i] * g.beta * nx * p;
+        }
+        d[3] = -y[3] * (2.0 + (nxi.powi(5) - nxi.powi(4)) + (nx + nxi)) + 2.0 * (nr + nx) + 2.0;
+        d
+    };
+    let ours = |t: f64, y: [f64; 4]| -> [f64; 4] {
+        let m = Measured::new(qd_ref + e(t), ed(t));
+        let d = arc
+            .state_derivative(&SVector::from(y), t, &m, &r_ref)
+            .unwrap();
+        [d[0], d[1], d[2], d[3]]
+    };
+    let rk4 = |h: f64, steps: usize, f: &dyn Fn(f64, [f64; 4]) -> [f64; 4]| {
+        let mut y = [10.0; 4];
+        let add = |a: [f64; 4], b: [f64; 4], s: f64| {
+            [
+                a[0] + s * b[0],
+                a[1] + s * b[1],
+                a[2] + s * b[2],
+                a[3] + s * b[3],
+            ]
+        };
+        for k in 0..steps {
+            let t = k as f64 * h;
+            let k1 = f(t, y);
+            let k2 = f(t + h / 2.0, add(y, k1, h / 2.0));
+            let k3 = f(t + h / 2.0, add(y, k2, h / 2.0));
+            let k4 = f(t + h, add(y, k3, h));
+            for i in 0..4 {
+                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        y
+    };
+    let a = rk4(1e-3, 3000, &ours);
+    let b = rk4(1e-4, 30_000, &by_hand);
+    for i in 0..4 {
+        assert!(
+            (a[i] - b[i]).abs() < 1e-8 * b[i].abs().max(1.0),
+            "{i}: {} vs {}",
+            a[i],
+            b[i]
+        );
+        assert!((a[i] - 10.0).abs() > 0.1, "{i}: the law did not act");
+    }
+    // ρ = (θ̂₀ + θ̂₁‖ξ‖ + θ̂₂‖ξ‖² + γ)/(1 − E) (20) at t = 3 s.
+    let t = 3.0;
+    let m = Measured::new(qd_ref + e(t), ed(t));
+    let terms = arc.terms(&SVector::from(a), t, &m, &r_ref).unwrap();
+    let nxi = (e(t).norm_squared() + ed(t).norm_squared()).sqrt();
+    let rho = (a[0] + a[1] * nxi + a[2] * nxi * nxi + a[3]) / (1.0 - 0.5);
+    assert!(
+        (terms.rho - rho).abs() < 1e-12 * rho,
+        "{} vs {rho}",
+        terms.rho
+    );
 }
