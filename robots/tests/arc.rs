@@ -50,7 +50,7 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 fn undisturbed_run_reproduces_the_runtime_figures_and_reports_the_adaptive_states() {
     let v = summary(&["--t-end", "40", "--window", "20,40", "--no-disturbance"]);
     // The same figures as the in-process run at h = 1e-4 (tests/tests/arc.rs): the CLI's
-    // defaults are §5's set-up and its default step is 1e-4 s.
+    // defaults are §5's set-up; its default step 1e-3 s changes them by < 1e-7.
     let w = &v["window"];
     let max = numbers(&w["max"]);
     let min = numbers(&w["min"]);
@@ -104,7 +104,7 @@ fn the_default_run_is_noisy_and_the_same_seed_gives_the_same_csv() {
         path("seed0-hold.csv"),
     );
     let run = |extra: &[&str], csv: &str| {
-        let out = arc(&[&["--t-end", "3", "--csv", csv][..], extra].concat());
+        let out = arc(&[&["--t-end", "3", "--dt", "1e-4", "--csv", csv][..], extra].concat());
         assert!(
             out.status.success(),
             "{}",

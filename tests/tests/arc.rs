@@ -374,6 +374,8 @@ struct Run {
     max_state: [f64; 4],
     min_state: [f64; 4],
     max_rho: f64,
+    /// Smallest ‖r‖ over the run (the saturation of (8) switches at ‖r‖ = ε = 1).
+    min_r: f64,
     max_torque: [f64; 3],
     final_q: Vector3<f64>,
 }
@@ -393,6 +395,7 @@ fn run_with(h: f64, d: &dyn Disturbance<3>) -> Run {
         max_state: [f64::MIN; 4],
         min_state: [f64::MAX; 4],
         max_rho: 0.0,
+        min_r: f64::INFINITY,
         max_torque: [0.0; 3],
         final_q: Vector3::zeros(),
     };
@@ -423,6 +426,7 @@ fn run_with(h: f64, d: &dyn Disturbance<3>) -> Run {
             let m = Measured::new(s.state.q, s.state.qd);
             if let Ok(t) = probe.terms(s.controller_state, s.t, &m, s.reference) {
                 out.max_rho = out.max_rho.max(t.rho);
+                out.min_r = out.min_r.min(t.norms.r);
             }
         },
     )
@@ -486,6 +490,19 @@ fn closed_loop_on_the_boom_crane_of_section_5() {
             sig3(fine.max_error[i]),
             sig3(coarse.max_error[i]),
             "coordinate {i}"
+        );
+    }
+    // Why the non-smooth saturation does not show: ‖r‖ never enters the boundary layer
+    // ‖r‖ < ε = 1 (smallest 3.127, at t ≈ 38.4 s), so Δτ = ρ r/‖r‖ throughout, smooth
+    // where r ≠ 0; even the CLI's default step 1e-3 s gives the same maxima to 1e-7.
+    assert!(fine.min_r > 3.0 && fine.min_r < 3.2, "{}", fine.min_r);
+    let default_step = run(1e-3);
+    for i in 0..3 {
+        assert!(
+            (default_step.max_error[i] - fine.max_error[i]).abs() < 1e-7,
+            "{:?} vs {:?}",
+            default_step.max_error,
+            fine.max_error
         );
     }
 }
@@ -720,6 +737,18 @@ fn noisy_runs_at_several_seeds_stay_within_the_claims_of_section_5() {
         assert!(r.max_state.iter().all(|v| *v < 1e4), "{:?}", r.max_state);
         assert!(r.max_rho < 2000.0 && r.max_torque[0] < 1000.0, "{r:?}");
         seen.push(r.max_error);
+    }
+    // The noise is indexed by hold interval, so a coarser step sees the same samples:
+    // seed 0 at 1e-3 s gives the maxima of 1e-4 s to four significant digits.
+    let coarse = run_with(1e-3, &paper_disturbance(Some(0)));
+    for i in 0..3 {
+        let fine = runs[1].1.max_error[i];
+        assert!(
+            (coarse.max_error[i] - fine).abs() < 1e-4 * fine,
+            "{:?} vs {:?}",
+            coarse.max_error,
+            runs[1].1.max_error
+        );
     }
     // The disturbance acts: every run differs from the undisturbed one, the seeds from
     // each other.

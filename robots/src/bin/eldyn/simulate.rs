@@ -351,7 +351,7 @@ impl Common {
             ));
         }
         let t_end = positive(args, "t-end", 10.0)?;
-        let dt = positive(args, "dt", if law == Law::Arc { arc::DT } else { 1e-3 })?;
+        let dt = positive(args, "dt", 1e-3)?;
         if dt > t_end {
             return Err(CliError(format!(
                 "--dt ({dt}) must not exceed --t-end ({t_end})"

@@ -8,8 +8,11 @@
 //! q(0) = (0.2, 0.1, 0.1), q̇(0) = 0; the gains of `boom_crane::gains`; b̂ from the nominal
 //! m̂_p = 0.45 kg, Ĵ = 6 kg m² while the plant runs on the description's m_p = 0.5 kg,
 //! J = 6.5 kg m²; d_n of variance 0.002 drawn from `--noise-seed` (0) and held over
-//! `--noise-hold` (1 ms, an interval the paper does not state). The integration step
-//! defaults to 1e-4 s ([`DT`]).
+//! `--noise-hold` (1 ms, an interval the paper does not state). The integration step is
+//! the generic default, 1e-3 s: the maxima of |q̃| on [20, 40] s at 1e-3, 2e-4, 1e-4 and
+//! 5e-5 s agree to five significant digits, because ‖r‖ stays above ε = 1 along the run
+//! (min 3.13 without disturbance), so the law never reaches the corner of the saturation
+//! in (8) and is smooth along the trajectory.
 
 use super::record::{Progress, Recorder};
 use super::{create, exact, plot, positive, Common, Desired, WindowStats, PLOT_BUCKETS};
@@ -28,12 +31,6 @@ use eldyn_runtime::{
     SimConfig, State,
 };
 use serde_json::{json, Value};
-
-/// The default integration step of `arc`, 1e-4 s: the unactuated error dynamics (17) has
-/// the eigenvalue ≈ −1492 s⁻¹ of A in (18) (K₂ = 1500), so h = 1e-3 puts hλ ≈ −1.5,
-/// inside RK4's stability region but far from its accurate range; at 1e-4 the window
-/// maxima agree with those at 5e-5 to three significant digits.
-pub(super) const DT: f64 = 1e-4;
 
 /// Options only `arc` reads.
 pub(super) const OPTIONS: [&str; 2] = ["noise-seed", "noise-hold"];
