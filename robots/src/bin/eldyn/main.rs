@@ -23,6 +23,7 @@ USAGE:
                    [--a A] [--b B] [--qd a,b,… | --trajectory textbook|seed002] [--q0 a,b,…]
                    [--t-end 10] [--dt 1e-3] [--sample-period T] [--torque-limit L]
                    [--gamma Γ] [--theta0 θ] [--eps0 ε] [--window FROM,TO]
+                   [--noise-seed S] [--noise-hold H] [--no-noise] [--no-disturbance]
                    [--every K] [--csv out.csv] [--plot out.svg] [--json]
     eldyn check <robot> --controller <law> [--kp K] [--kv K] [--ki K] [--a A] [--b B]
                 [--q0 a,b,…] [--gamma γ --qd-max X --qdd-max Y] [--json]
@@ -48,6 +49,11 @@ COMMANDS:
                 pd-feedforward, pd-filtered-gravity, pd-filtered-desired-gravity (P\"D\",
                 no velocity measured; filter --a, --b), adaptive-gravity (--eps0) and
                 adaptive-slotine-li (Part IV: --gamma, --theta0; the summary adds θ̂).
+                arc (Roy & Baldi's adaptive-robust law, boom_crane only, their §5
+                set-up and disturbance d_s = (0.1 sin(0.01t) + d_n)[1 1 1]ᵀ: d_n seeded
+                by --noise-seed (0) and held over --noise-hold (1e-3 s); --no-noise
+                keeps the sine, --no-disturbance removes d_s; adds θ̂, γ, ρ and the
+                paper's condition verdicts).
                 --window FROM,TO adds the max, min and RMS of q̃ over that window.
                 Gains: one number (times I) or
                 one per coordinate; defaults are the textbook's on the Pelican, else
