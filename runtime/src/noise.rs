@@ -118,7 +118,7 @@ impl HeldGaussian {
     /// switching one step late at some boundaries and on time at others.
     pub fn index(&self, t: f64) -> Option<u64> {
         let x = (t - self.t0) / self.hold;
-        if !x.is_finite() || x.abs() > 9.0e18 {
+        if !x.is_finite() || math::abs(x) > 9.0e18 {
             return None;
         }
         Some(libm::floor(x + 1e-9 * (1.0 + math::abs(x))) as i64 as u64)
