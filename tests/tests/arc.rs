@@ -883,3 +883,68 @@ fn the_laws_20_21_through_the_controller_for_a_prescribed_motion() {
         terms.rho
     );
 }
+
+#[test]
+fn assumption_3_on_the_visited_box_and_beyond() {
+    // Assumption 3 is a statement for all q. On a 41³ grid over the box the §5 run visits
+    // (q1 ∈ [0.2, 1.18], q2 ∈ [0.09, 0.69], q3 ∈ [−0.17, 0.24]; the rope dips below the
+    // description's 0.1 m limit during the transient) it holds with the run's margin; on
+    // q1 ∈ [0, π/2], q2 ∈ [0.1, 2], q3 ∈ [−π/4, π/4] it fails, near the set
+    // sin(q1 − q3) = −q2/P_L where b and b̂ are singular (the grid misses the set itself).
+    use eldyn_runtime::control::arc::conditions::{lyapunov_companion, AlongRun};
+    let arc = controller();
+    let p = lyapunov_companion(12_000.0, 1500.0, &setup::q_lyapunov());
+    let over = |lo: [f64; 3], hi: [f64; 3]| {
+        let mut along = AlongRun::new(&p);
+        let n = 41;
+        let mut singular = 0;
+        for i in 0..n {
+            for j in 0..n {
+                for k in 0..n {
+                    let at =
+                        |d: usize, m: usize| lo[d] + (hi[d] - lo[d]) * m as f64 / (n - 1) as f64;
+                    let q = Vector3::new(at(0, i), at(1, j), at(2, k));
+                    if along.observe(&arc, &BoomCrane, &q).is_err() {
+                        singular += 1;
+                    }
+                }
+            }
+        }
+        (along, singular)
+    };
+    let (visited, singular) = over([0.2, 0.09, -0.17], [1.18, 0.69, 0.24]);
+    eprintln!(
+        "visited box: max ||b b̂⁻¹ − I|| = {}, min ||M_au|| = {}",
+        visited.max_b_mismatch, visited.min_m_au
+    );
+    assert_eq!(singular, 0);
+    assert!(
+        visited.max_b_mismatch > 0.1 && visited.max_b_mismatch < 0.11,
+        "{visited:?}"
+    );
+    let quarter = std::f64::consts::FRAC_PI_4;
+    let (wide, singular) = over(
+        [0.0, 0.1, -quarter],
+        [std::f64::consts::FRAC_PI_2, 2.0, quarter],
+    );
+    eprintln!(
+        "wide box: max ||b b̂⁻¹ − I|| = {}, min ||M_au|| = {}, singular points {singular}",
+        wide.max_b_mismatch, wide.min_m_au
+    );
+    assert!(wide.max_b_mismatch > setup::gains().e, "{wide:?}");
+    // M_au vanishes on the grid points with q1 = q3 (Assumption 2).
+    assert_eq!(wide.min_m_au, 0.0);
+    // Approaching sin(q1 − q3) = −q2/P_L (q2 = 0.5) the mismatch grows like 1/distance:
+    // no E < 1 bounds it on a region that reaches the singular set.
+    let near = |eps: f64| {
+        let mut along = AlongRun::new(&p);
+        let d = (-0.5 / setup::P_L * (1.0 - eps)).asin();
+        along
+            .observe(&arc, &BoomCrane, &Vector3::new(0.3 + d, 0.5, 0.3))
+            .unwrap();
+        along.max_b_mismatch
+    };
+    let (a, b, c) = (near(1e-1), near(1e-2), near(1e-3));
+    eprintln!("near the singular set: {a} {b} {c}");
+    assert!(a < 0.5 && b > 0.5 && c > 5.0 && c / b > 9.0, "{a} {b} {c}");
+}
