@@ -17,6 +17,9 @@
 mod arc;
 mod plot;
 mod record;
+mod seed002;
+
+use seed002::simulate_output_feedback;
 
 use crate::args::{parse_vector, Args};
 use crate::CliError;
@@ -26,6 +29,7 @@ use eldyn_runtime::control::{
     PdDesiredGravity, PdFeedforward, PdGravity, PdPlus, Pid, SlotineLi,
 };
 use eldyn_runtime::nalgebra::{SMatrix, SVector};
+use eldyn_runtime::simulate::Sample;
 use eldyn_runtime::trajectory::{Constant, SmoothSine};
 use eldyn_runtime::{
     simulate_closed_loop, Controller, CoordinateKind, LinearModel, Model, Reference, Sampling,
@@ -60,6 +64,11 @@ pub const OPTIONS: &[&str] = &[
     "theta0",
     "eps0",
     "window",
+    "unknown",
+    "eps",
+    "sigma",
+    "kf",
+    "alpha",
     "noise-seed",
     "noise-hold",
 ];
@@ -95,13 +104,16 @@ pub(crate) enum Law {
     FilteredDesiredGravity,
     AdaptiveGravity,
     AdaptiveSlotineLi,
+    AdaptiveOutputFeedback,
+    Zdqk,
     /// The adaptive-robust controller of Roy & Baldi with their §5 set-up.
     Arc,
 }
 
 /// The gain options of any law.
-const GAIN_OPTIONS: [&str; 9] = [
-    "kp", "kv", "ki", "lambda", "a", "b", "gamma", "eps0", "theta0",
+const GAIN_OPTIONS: [&str; 14] = [
+    "kp", "kv", "ki", "lambda", "a", "b", "gamma", "eps0", "theta0", "eps", "sigma", "kf", "alpha",
+    "unknown",
 ];
 
 /// CLI name, law and the gain options it reads, in the order of `eldyn help`.
@@ -135,20 +147,32 @@ pub(crate) const LAWS: &[(&str, Law, &[&str])] = &[
     (
         "adaptive-gravity",
         Law::AdaptiveGravity,
-        &["kp", "kv", "gamma", "eps0", "theta0"],
+        &["kp", "kv", "gamma", "eps0", "theta0", "unknown"],
     ),
     (
         "adaptive-slotine-li",
         Law::AdaptiveSlotineLi,
-        &["kp", "kv", "gamma", "theta0"],
+        &["kp", "kv", "gamma", "theta0", "unknown"],
     ),
+    (
+        "adaptive-output-feedback",
+        Law::AdaptiveOutputFeedback,
+        &["kp", "kv", "a", "b", "sigma", "eps", "gamma", "theta0"],
+    ),
+    ("zdqk", Law::Zdqk, &["kp", "kf", "alpha", "gamma", "theta0"]),
     ("arc", Law::Arc, &[]),
 ];
 
 impl Law {
     /// P"D": position is measured, velocity is not.
     fn position_only(self) -> bool {
-        matches!(self, Law::FilteredGravity | Law::FilteredDesiredGravity)
+        matches!(
+            self,
+            Law::FilteredGravity
+                | Law::FilteredDesiredGravity
+                | Law::AdaptiveOutputFeedback
+                | Law::Zdqk
+        )
     }
 
     /// Whether K_p and K_v act on accelerations (premultiplied by M(q)) rather than
@@ -294,7 +318,7 @@ pub(crate) fn scalar(args: &Args, name: &str, default: f64) -> Result<f64, CliEr
 }
 
 /// A positive finite number option.
-fn positive(args: &Args, name: &str, default: f64) -> Result<f64, CliError> {
+pub(crate) fn positive(args: &Args, name: &str, default: f64) -> Result<f64, CliError> {
     let x = scalar(args, name, default)?;
     if x > 0.0 {
         Ok(x)
@@ -430,6 +454,14 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
                 ))
             },
         )??
+    } else if matches!(common.law, Law::AdaptiveOutputFeedback | Law::Zdqk) {
+        eldyn_robots::with_linear_model!(module, simulate_output_feedback(args, &common))
+        .ok_or_else(|| {
+            CliError(format!(
+                "`{}` needs unknown parameters, and `{module}` has none (give `unknown = […]` in its description)",
+                common.law_name
+            ))
+        })??
     } else {
         eldyn_robots::with_model!(module, simulate_model(args, &common))
             .ok_or_else(|| CliError(format!("no typed model for `{module}`")))??
@@ -514,12 +546,52 @@ fn adaptation_gain<M: LinearModel<N, P>, const N: usize, const P: usize>(
     Ok(SMatrix::from_diagonal(&d))
 }
 
+/// `--unknown a,b,…`: the parameters the adaptive law estimates. The regressor is generated
+/// code, so the set is the description's `unknown = […]`; another set is an error that says
+/// how to generate it (the list is compared as a set, in any order).
+fn unknown_set<M: LinearModel<N, P>, const N: usize, const P: usize>(
+    args: &Args,
+    c: &Common,
+) -> Result<(), CliError> {
+    let Some(list) = args.option("unknown") else {
+        return Ok(());
+    };
+    let mut asked: Vec<&str> = list
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .collect();
+    asked.sort_unstable();
+    asked.dedup();
+    let mut built: Vec<&str> = M::UNKNOWN.to_vec();
+    built.sort_unstable();
+    if asked == built {
+        return Ok(());
+    }
+    Err(CliError(format!(
+        "--unknown {}: the regressor of `{}` was generated for unknown = [{}] (θ = [{}]); \
+         for another set, write `unknown = [...]` in its description and rebuild \
+         (`eldyn regressor {} --unknown {}` shows the θ that set gives)",
+        asked.join(","),
+        c.module,
+        M::UNKNOWN.join(", "),
+        M::PARAMETERS
+            .iter()
+            .map(|p| p.formula)
+            .collect::<Vec<_>>()
+            .join(", "),
+        c.module,
+        asked.join(","),
+    )))
+}
+
 /// The adaptive laws of Part IV on a model with a linear parameterization.
 fn simulate_adaptive<M: LinearModel<N, P> + Copy, const N: usize, const P: usize>(
     model: M,
     args: &Args,
     c: &Common,
 ) -> Result<Summary, CliError> {
+    unknown_set::<M, N, P>(args, c)?;
     let (setup, all, _) = prepare(&model, args, c)?;
     let gamma = adaptation_gain::<M, N, P>(args, c.law)?;
     let theta0 = match args.option("theta0") {
@@ -538,7 +610,9 @@ fn simulate_adaptive<M: LinearModel<N, P> + Copy, const N: usize, const P: usize
         .iter()
         .map(|p| format!("theta_hat.{}", p.name))
         .collect();
-    let theta_values = |theta: &SVector<f64, P>, out: &mut Vec<f64>| out.extend(theta.iter());
+    let theta_values = |x: &Sample<'_, N, SVector<f64, P>>, out: &mut Vec<f64>| {
+        out.extend(x.controller_state.iter())
+    };
     let (summary, theta) = if c.law == Law::AdaptiveGravity {
         let eps0 = positive(args, "eps0", if is_pelican::<M, N>() { 0.12 } else { 0.1 })?;
         let mut law =
@@ -575,6 +649,7 @@ pub(crate) fn short(x: f64) -> String {
 }
 
 /// The reference signal of a run.
+#[derive(Clone, Copy)]
 enum Desired<const N: usize> {
     Constant(Constant<N>),
     Textbook(SmoothSine<N>),
@@ -653,7 +728,10 @@ fn generic_scale<M: Model<N>, const N: usize>(
 }
 
 /// The §5.4 trajectory of the textbook for a 2-DOF model.
-fn textbook<const N: usize>(module: &str, seed002: bool) -> Result<SmoothSine<N>, CliError> {
+pub(crate) fn textbook<const N: usize>(
+    module: &str,
+    seed002: bool,
+) -> Result<SmoothSine<N>, CliError> {
     if N != 2 {
         let which = if seed002 {
             "seed002 is the 2-DOF trajectory (57) of Moreno-Valenzuela et al."
@@ -912,9 +990,11 @@ fn simulate_model<M: Model<N> + Copy, const N: usize>(
         Law::FilteredDesiredGravity => {
             run(model, &mut filtered(GravityCompensation::Desired)?, &setup)
         }
-        Law::AdaptiveGravity | Law::AdaptiveSlotineLi => Err(CliError(format!(
-            "`{name}` needs a model with a linear parameterization"
-        ))),
+        Law::AdaptiveGravity | Law::AdaptiveSlotineLi | Law::AdaptiveOutputFeedback | Law::Zdqk => {
+            Err(CliError(format!(
+                "`{name}` needs a model with a linear parameterization"
+            )))
+        }
         // Dispatched to `arc::simulate` before the typed model is chosen.
         Law::Arc => Err(CliError(
             "`arc` runs with the set-up of Roy & Baldi §5".into(),
@@ -940,18 +1020,22 @@ fn run<M: Model<N>, C: Controller<N>, const N: usize>(
         controller,
         s,
         &[],
-        &|_: &C::State, _: &mut Vec<f64>| {},
+        &|_: &Sample<'_, N, C::State>, _: &mut Vec<f64>| {},
     )
 }
 
-/// [`run`], logging `extra_names` signals read off the controller state by `extra` too
-/// (the CSV columns after τ, and a third plot panel).
+/// Reads extra logged signals off one sample.
+type Extra<'a, const N: usize, S> = dyn Fn(&Sample<'_, N, S>, &mut Vec<f64>) + 'a;
+
+/// [`run`], logging `extra_names` signals read off each sample (the controller state, or
+/// the estimate computed from it) by `extra` too (the CSV columns after τ, and a third plot
+/// panel).
 fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
     plant: M,
     controller: &mut C,
     s: &Setup<'_, N>,
     extra_names: &[String],
-    extra: &dyn Fn(&C::State, &mut Vec<f64>),
+    extra: &Extra<'_, N, C::State>,
 ) -> Result<Summary, CliError> {
     let c = s.common;
     let csv = c.csv.as_deref().map(create).transpose()?;
@@ -988,7 +1072,7 @@ fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
                 w.add(x.t, e.as_slice());
             }
             values.clear();
-            extra(x.controller_state, &mut values);
+            extra(x, &mut values);
             rec.record(
                 x.t,
                 x.state.q.as_slice(),
