@@ -577,6 +577,11 @@ pub fn check(args: &Args) -> Result<(), CliError> {
         ))
     })?;
     let (law_name, law) = parse_law(args)?;
+    if law == Law::Arc {
+        return Err(CliError(
+            "the conditions of Roy & Baldi for `arc` are evaluated along a run: `eldyn simulate boom_crane --controller arc` prints them".into(),
+        ));
+    }
     if law == Law::AdaptiveOutputFeedback {
         return crate::output_feedback_conditions::check(args, module, law_name);
     }

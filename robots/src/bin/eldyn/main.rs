@@ -26,6 +26,7 @@ USAGE:
                    [--t-end 10] [--dt 1e-3] [--sample-period T] [--torque-limit L]
                    [--unknown a,b,…] [--gamma Γ] [--theta0 θ] [--eps0 ε] [--eps ε] [--sigma σ]
                    [--kf K] [--alpha a1,a2,a3] [--window FROM,TO]
+                   [--noise-seed S] [--noise-hold H] [--no-noise] [--no-disturbance]
                    [--every K] [--csv out.csv] [--plot out.svg] [--json]
     eldyn check <robot> --controller <law> [--kp K] [--kv K] [--ki K] [--a A] [--b B]
                 [--q0 a,b,…] [--gamma γ --qd-max X --qdd-max Y]
@@ -57,7 +58,12 @@ COMMANDS:
                 adaptive-output-feedback ((28)-(31) of Moreno-Valenzuela et al.: --kp,
                 --kv, --a, --b (A, B of the filter), --sigma, --eps, --gamma, --theta0)
                 and zdqk ((58)-(61): --kp (K_α4), --kf, --alpha, --gamma, --theta0),
-                both from positions only, with the paper's gains on citedi.
+                both from positions only, with the paper's gains on citedi;
+                arc (Roy & Baldi's adaptive-robust law, boom_crane only, their §5
+                set-up and disturbance d_s = (0.1 sin(0.01t) + d_n)[1 1 1]ᵀ: d_n seeded
+                by --noise-seed (0) and held over --noise-hold (1e-3 s); --no-noise
+                keeps the sine, --no-disturbance removes d_s; adds θ̂, γ, ρ and the
+                paper's condition verdicts).
                 --window FROM,TO adds the max, min and RMS of q̃ over that window.
                 Gains: one number (times I) or
                 one per coordinate; defaults are the textbook's on the Pelican, else

@@ -14,6 +14,7 @@
 //! - unactuated coordinates (the boom crane's swing q3) receive zero torque, whatever the law
 //!   commands.
 
+mod arc;
 mod plot;
 mod record;
 mod seed002;
@@ -68,10 +69,12 @@ pub const OPTIONS: &[&str] = &[
     "sigma",
     "kf",
     "alpha",
+    "noise-seed",
+    "noise-hold",
 ];
 
 /// Flags of `eldyn simulate`.
-pub const FLAGS: &[&str] = &["json"];
+pub const FLAGS: &[&str] = &["json", "no-noise", "no-disturbance"];
 
 /// The longest run accepted, in integration steps.
 const MAX_STEPS: usize = 100_000_000;
@@ -103,6 +106,8 @@ pub(crate) enum Law {
     AdaptiveSlotineLi,
     AdaptiveOutputFeedback,
     Zdqk,
+    /// The adaptive-robust controller of Roy & Baldi with their §5 set-up.
+    Arc,
 }
 
 /// The gain options of any law.
@@ -155,6 +160,7 @@ pub(crate) const LAWS: &[(&str, Law, &[&str])] = &[
         &["kp", "kv", "a", "b", "sigma", "eps", "gamma", "theta0"],
     ),
     ("zdqk", Law::Zdqk, &["kp", "kf", "alpha", "gamma", "theta0"]),
+    ("arc", Law::Arc, &[]),
 ];
 
 impl Law {
@@ -234,6 +240,8 @@ struct Summary {
     window: Option<WindowStats>,
     /// The final estimate θ̂ of an adaptive law.
     theta_hat: Option<Vec<f64>>,
+    /// The adaptive states, ranges and condition verdicts of `arc`.
+    arc: Option<arc::ArcReport>,
 }
 
 /// Statistics of q̃ over a time window (the form in which Moreno-Valenzuela et al. report their results).
@@ -432,7 +440,12 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
         ))
     })?;
     let common = Common::parse(args, module)?;
-    let summary = if matches!(common.law, Law::AdaptiveGravity | Law::AdaptiveSlotineLi) {
+    if common.law != Law::Arc {
+        arc::refuse_options(args, common.law_name)?;
+    }
+    let summary = if common.law == Law::Arc {
+        arc::simulate(args, &common)?
+    } else if matches!(common.law, Law::AdaptiveGravity | Law::AdaptiveSlotineLi) {
         eldyn_robots::with_linear_model!(module, simulate_adaptive(args, &common)).ok_or_else(
             || {
                 CliError(format!(
@@ -466,6 +479,9 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
             out["window"] =
                 json!({"from": w.from, "to": w.to, "max": w.max, "min": w.min, "rms": w.rms()});
         }
+        if let Some(a) = &summary.arc {
+            a.add_json(&mut out);
+        }
         println!("{}", serde_json::to_string(&out)?);
     } else {
         let list = |v: &[f64]| v.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ");
@@ -491,6 +507,9 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
                 list(&w.min),
                 list(&w.rms())
             ));
+        }
+        if let Some(a) = &summary.arc {
+            line.push_str(&a.text());
         }
         println!("{line}");
     }
@@ -976,6 +995,10 @@ fn simulate_model<M: Model<N> + Copy, const N: usize>(
                 "`{name}` needs a model with a linear parameterization"
             )))
         }
+        // Dispatched to `arc::simulate` before the typed model is chosen.
+        Law::Arc => Err(CliError(
+            "`arc` runs with the set-up of Roy & Baldi §5".into(),
+        )),
     }
 }
 
@@ -1123,5 +1146,6 @@ fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
         t_final,
         window,
         theta_hat: None,
+        arc: None,
     })
 }
