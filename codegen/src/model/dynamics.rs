@@ -23,6 +23,9 @@ pub struct Dynamics {
     pub a: Vec<VarId>,
     /// τ(q, q̇, v, a) = M(q) a + C(q, q̇) v + g(q).
     pub tau: Vec<NodeId>,
+    /// For tree models, the ordinary Newton–Euler inverse dynamics
+    /// M(q) a + C(q, q̇) q̇ + g(q) (the fused τ with v = q̇, in fewer operations).
+    pub inverse: Option<Vec<NodeId>>,
     /// Kinetic energy ½ q̇ᵀ M(q) q̇.
     pub kinetic: NodeId,
     /// The linear parameterization in the base parameters of [`Model::unknown`], or why
@@ -102,7 +105,7 @@ impl Model {
                 (christoffel, coriolis)
             }
             (Some(tree), None) => {
-                // Column j of C(q, q̇) is the Newton–Euler pass with reference velocity e_j.
+                // The columns of C(q, q̇) from composite inertias and velocity products.
                 let mut coriolis = vec![g.zero(); n * n];
                 for (j, col) in tree.coriolis_columns(g, &qd_nodes).into_iter().enumerate() {
                     for (k, c) in col.into_iter().enumerate() {
@@ -151,6 +154,13 @@ impl Model {
                 tau
             }
         };
+        let inverse = match &tree {
+            Some(tree) if self.explicit_coriolis.is_none() => {
+                let an: Vec<NodeId> = a.iter().map(|&x| g.var_node(x)).collect();
+                Some(tree.rnea_ordinary(g, &qd_nodes, &an))
+            }
+            _ => None,
+        };
         let mut ke_terms = Vec::with_capacity(n * n);
         for i in 0..n {
             for j in 0..n {
@@ -177,6 +187,7 @@ impl Model {
             v,
             a,
             tau,
+            inverse,
             kinetic,
             linear: Err(String::new()),
         };

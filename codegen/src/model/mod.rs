@@ -28,6 +28,9 @@ pub trait TreeMechanics: std::fmt::Debug + Send + Sync {
         a: &[NodeId],
         with_gravity: bool,
     ) -> Vec<NodeId>;
+    /// The ordinary Newton–Euler inverse dynamics τ = M(q) a + C(q, q̇) q̇ + g(q), whose
+    /// velocity product V ×* I V needs two inertia products per body instead of four.
+    fn rnea_ordinary(&self, g: &mut Graph, qd: &[NodeId], a: &[NodeId]) -> Vec<NodeId>;
     /// The standard inertial and friction parameters of the unknown bodies and the
     /// dynamics as linear forms in them; returns the unknown body names too.
     fn standard_forms(

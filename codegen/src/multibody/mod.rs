@@ -2,9 +2,10 @@
 //! symbolic transforms.
 //!
 //! Each body's pose in its parent's frame is one symbolic transform, shared by every pass.
-//! M(q) is assembled column by column from passes with unit accelerations, C(q, q̇) column
-//! by column from passes with unit reference velocities, the fused τ(q, q̇, v, a) from one
-//! pass (see [`spatial`]), U(q) = −Σᵢ mᵢ gᵀ cᵢ(q) from the bodies' centres of mass, and the
+//! M(q) is assembled column by column from passes with unit accelerations, C(q, q̇) in
+//! O(n²) work from composite inertias and composite velocity-product terms projected on the
+//! Jacobian columns, the fused τ(q, q̇, v, a) and the ordinary inverse dynamics from one
+//! pass each (see [`spatial`]), U(q) = −Σᵢ mᵢ gᵀ cᵢ(q) from the bodies' centres of mass, and the
 //! Christoffel symbols as cᵢⱼₖ = ∂Cₖⱼ/∂q̇ᵢ (C is linear in q̇).
 //!
 //! Inertial parameters (mass, centre of mass, inertia tensor entries that are not zero) are

@@ -135,6 +135,10 @@ impl TreeMechanics for SpatialTree {
         SpatialTree::rnea(self, g, qd, v, a, with_gravity)
     }
 
+    fn rnea_ordinary(&self, g: &mut Graph, qd: &[NodeId], a: &[NodeId]) -> Vec<NodeId> {
+        SpatialTree::rnea_ordinary(self, g, qd, a)
+    }
+
     fn standard_forms(
         &self,
         model: &mut Model,

@@ -5,9 +5,11 @@
 //! inertia I of each body in its own frame, the Christoffel C is
 //! C = Σ Jᵀ (I J̇ + B(V) J) with B(V) = ½[V×* I + I V× + (· ×* I V)]: B is skew-symmetric,
 //! so C + Cᵀ = Ṁ, and the ½-weights make C(q, x) y = C(q, y) x — the two properties that
-//! single out the Christoffel factorisation. For v = q̇ the pass is the ordinary RNEA.
+//! single out the Christoffel factorisation. For v = q̇ the pass is the ordinary RNEA, which
+//! [`SpatialTree::rnea_ordinary`] evaluates with the cheaper velocity product V ×* I V, and
+//! [`SpatialTree::coriolis_columns`] builds the whole matrix from subtree composites.
 
-use super::{add, cross, mat_t_vec, mat_vec, M3, V3};
+use super::{add, cross, dot, mat_mul, mat_t_vec, mat_vec, M3, V3};
 use crate::expr::{Graph, NodeId};
 
 /// A spatial motion or force vector: angular (or moment) part, linear (or force) part.
@@ -116,6 +118,111 @@ pub(crate) struct SpatialInertia {
 }
 
 impl SpatialInertia {
+    /// The sum of two inertias in the same frame.
+    pub fn plus(&self, g: &mut Graph, o: &SpatialInertia) -> SpatialInertia {
+        if o.zero {
+            return *self;
+        }
+        if self.zero {
+            return *o;
+        }
+        let mut ibar = self.ibar;
+        for (a, row) in ibar.iter_mut().enumerate() {
+            for (b, e) in row.iter_mut().enumerate() {
+                *e = g.add(self.ibar[a][b], o.ibar[a][b]);
+            }
+        }
+        SpatialInertia {
+            m: g.add(self.m, o.m),
+            h: add(g, &self.h, &o.h),
+            ibar,
+            zero: false,
+        }
+    }
+
+    /// The same inertia in the parent frame of `pose`, ᵖX* I ᶜX_p: h′ = R h + m p,
+    /// Ī′ = R Ī Rᵀ + 2(r·p) 1 − r pᵀ − p rᵀ + m(|p|² 1 − p pᵀ) with r = R h. Linear in
+    /// (m, h, Ī), so it also carries the rate of an inertia (m = 0).
+    pub fn to_parent(&self, g: &mut Graph, pose: &Pose) -> SpatialInertia {
+        if self.zero {
+            return *self;
+        }
+        let (r, p) = (&pose.r, &pose.p);
+        let rh = mat_vec(g, r, &self.h);
+        let mp = p.map(|x| g.mul(self.m, x));
+        let h = add(g, &rh, &mp);
+        let ri = mat_mul(g, r, &self.ibar);
+        let rp = dot(g, &rh, p);
+        let pp = dot(g, p, p);
+        let mpp = g.mul(self.m, pp);
+        let mut ibar = [[g.zero(); 3]; 3];
+        for a in 0..3 {
+            for b in a..3 {
+                let mut terms: Vec<(NodeId, f64)> =
+                    (0..3).map(|k| (g.mul(ri[a][k], r[b][k]), 1.0)).collect();
+                let rapb = g.mul(rh[a], p[b]);
+                let parb = g.mul(p[a], rh[b]);
+                let papb = g.mul(p[a], p[b]);
+                let mpapb = g.mul(self.m, papb);
+                terms.extend([(rapb, -1.0), (parb, -1.0), (mpapb, -1.0)]);
+                if a == b {
+                    terms.extend([(rp, 2.0), (mpp, 1.0)]);
+                }
+                ibar[a][b] = g.sum_scaled(0.0, &terms);
+                ibar[b][a] = ibar[a][b];
+            }
+        }
+        SpatialInertia {
+            m: self.m,
+            h,
+            ibar,
+            zero: false,
+        }
+    }
+
+    /// The rate İ = V×* I − I V× of this inertia moving with velocity `v`, in the same
+    /// form (zero mass): ḣ = ω × h + m υ, Ī̇ = ω×Ī − Ī ω× + 2(h·υ) 1 − h υᵀ − υ hᵀ.
+    pub fn rate(&self, g: &mut Graph, v: &Sv) -> SpatialInertia {
+        if self.zero {
+            return *self;
+        }
+        let wh = cross(g, &v.w, &self.h);
+        let mu = v.l.map(|x| g.mul(self.m, x));
+        let hdot = add(g, &wh, &mu);
+        // X = ω× Ī column by column; ω×Ī − Īω× = X + Xᵀ for symmetric Ī.
+        let cols: Vec<V3> = (0..3)
+            .map(|b| {
+                let col = [self.ibar[0][b], self.ibar[1][b], self.ibar[2][b]];
+                cross(g, &v.w, &col)
+            })
+            .collect();
+        let hu = dot(g, &self.h, &v.l);
+        let mut ibar = [[g.zero(); 3]; 3];
+        for a in 0..3 {
+            for b in a..3 {
+                let hub = g.mul(self.h[a], v.l[b]);
+                let uhb = g.mul(v.l[a], self.h[b]);
+                let mut terms = vec![
+                    (cols[b][a], 1.0),
+                    (cols[a][b], 1.0),
+                    (hub, -1.0),
+                    (uhb, -1.0),
+                ];
+                if a == b {
+                    terms.push((hu, 2.0));
+                }
+                ibar[a][b] = g.sum_scaled(0.0, &terms);
+                ibar[b][a] = ibar[a][b];
+            }
+        }
+        SpatialInertia {
+            m: g.zero(),
+            h: hdot,
+            ibar,
+            zero: false,
+        }
+    }
+
     /// `I · [ω; v] = [Ī ω + h × v; m v − h × ω]`.
     pub fn apply(&self, g: &mut Graph, x: &Sv) -> Sv {
         if self.zero {
@@ -270,141 +377,129 @@ impl SpatialTree {
         tau
     }
 
-    /// The columns of C(q, q̇): column j is the pass with reference velocity e_j and no
-    /// acceleration or gravity. The body velocities V and the velocity-product operators
-    /// B(V) (explicit 6×6 matrices) are built once and shared by all columns.
+    /// The ordinary recursive Newton–Euler pass τ = M(q) a + C(q, q̇) q̇ + g(q): with the
+    /// reference velocity equal to the velocity, the Christoffel velocity product
+    /// B(V) V reduces to V ×* I V, two inertia products per body.
+    pub fn rnea_ordinary(&self, g: &mut Graph, qd: &[NodeId], a: &[NodeId]) -> Vec<NodeId> {
+        let n = self.parent.len();
+        let motion = self.kinematics(g, qd, qd, a, true);
+        let mut force: Vec<Sv> = (0..n)
+            .map(|i| {
+                let inr = &self.inertia[i];
+                if inr.zero {
+                    return Sv::zero(g);
+                }
+                let [vi, _, ai] = &motion[i];
+                let ia = inr.apply(g, ai);
+                let iv = inr.apply(g, vi);
+                let vxiv = vi.cross_force(g, &iv);
+                ia.add(g, &vxiv)
+            })
+            .collect();
+        let mut tau = vec![g.zero(); n];
+        for i in (0..n).rev() {
+            tau[i] = force[i].joint_dot(g, &self.axis[i], self.prismatic[i]);
+            if let Some(p) = self.parent[i] {
+                let fp = self.pose[i].force_to_parent(g, &force[i]);
+                force[p] = force[p].add(g, &fp);
+            }
+        }
+        tau
+    }
+
+    /// The columns of C(q, q̇) by composite quantities, in O(n²) work.
+    ///
+    /// With s_ia = ⁱX_a S_a (column a of body i's Jacobian, in body i's frame) and
+    /// ψ̇_a = V_a × S_a carried the same way (ψ̇_ia), the Christoffel C of
+    /// [`SpatialTree::body_force`] is, for a an ancestor of i or i itself,
+    ///
+    /// C_ai = s_iaᵀ (Iᶜ_i ψ̇_i + Bᶜ_i S_i),  C_ia = (Iᶜ_i S_i)ᵀ ψ̇_ia + (Bᶜ_iᵀ S_i)ᵀ s_ia,
+    ///
+    /// and zero for coordinates on different branches. Iᶜ_i is the composite inertia of the
+    /// subtree of i and Bᶜ_i = Σ ⁱX_b* B′_b ᵇX_i with B′(V) = ½[V×* I − I V× + (· ×* I V)]
+    /// (the body-frame B of [`SpatialTree::body_force`] less I V×, which moves J̇ from the
+    /// body's frame to a fixed one). B′ = ½[İ + (· ×* h)] with İ = V×* I − I V× the rate
+    /// of the inertia and h = I V the momentum, so the composite is carried as two
+    /// quantities that transform like an inertia and a force: Bᶜ S = ½[Dᶜ S + S ×* Hᶜ] and
+    /// Bᶜᵀ S = ½[Dᶜ S − S ×* Hᶜ], Dᶜ and Hᶜ the subtree sums of İ and h.
     pub fn coriolis_columns(&self, g: &mut Graph, qd: &[NodeId]) -> Vec<Vec<NodeId>> {
         let n = self.parent.len();
         let zero = Sv::zero(g);
-        // Body velocities and B(V) as 6×6 matrices (columns = images of unit vectors).
+        let one = g.one();
         let mut vel: Vec<Sv> = Vec::with_capacity(n);
-        let mut bmat: Vec<Option<[Sv; 6]>> = Vec::with_capacity(n);
+        let mut axis: Vec<Sv> = Vec::with_capacity(n);
+        // Jacobian columns s_ia and ψ̇_ia for every ancestor a of i (and a = i).
+        let mut jac: Vec<Vec<(usize, Sv, Sv)>> = Vec::with_capacity(n);
+        let mut comp_i: Vec<SpatialInertia> = Vec::with_capacity(n);
+        let mut comp_d: Vec<SpatialInertia> = Vec::with_capacity(n);
+        let mut comp_h: Vec<Sv> = Vec::with_capacity(n);
         for (i, &qdi) in qd.iter().enumerate().take(n) {
+            let pose = &self.pose[i];
             let vp = self.parent[i].map_or(zero, |p| vel[p]);
+            let s = Sv::joint(g, &self.axis[i], self.prismatic[i], one);
             let sqd = Sv::joint(g, &self.axis[i], self.prismatic[i], qdi);
-            let vi = self.pose[i].motion_to_body(g, &vp).add(g, &sqd);
-            vel.push(vi);
+            let vi = pose.motion_to_body(g, &vp).add(g, &sqd);
+            let mut cols = Vec::new();
+            if let Some(p) = self.parent[i] {
+                for &(a, sa, pa) in &jac[p] {
+                    let s_ia = pose.motion_to_body(g, &sa);
+                    let p_ia = pose.motion_to_body(g, &pa);
+                    cols.push((a, s_ia, p_ia));
+                }
+            }
+            let psi = vi.cross_motion(g, &s);
+            cols.push((i, s, psi));
+            jac.push(cols);
             let inr = self.inertia[i];
-            if inr.zero {
-                bmat.push(None);
-                continue;
-            }
-            let iv = inr.apply(g, &vi);
-            let mut cols = [zero; 6];
-            for (k, col) in cols.iter_mut().enumerate() {
-                let mut e = zero;
-                let one = g.one();
-                if k < 3 {
-                    e.w[k] = one;
-                } else {
-                    e.l[k - 3] = one;
-                }
-                let ie = inr.apply(g, &e);
-                let vxe = vi.cross_motion(g, &e);
-                let t1 = vi.cross_force(g, &ie);
-                let t2 = inr.apply(g, &vxe);
-                let t3 = e.cross_force(g, &iv);
-                let sum = t1.add(g, &t2).add(g, &t3);
-                *col = Sv {
-                    w: sum.w.map(|x| g.scale(0.5, x)),
-                    l: sum.l.map(|x| g.scale(0.5, x)),
-                };
-            }
-            bmat.push(Some(cols));
+            comp_i.push(inr);
+            comp_d.push(inr.rate(g, &vi));
+            comp_h.push(inr.apply(g, &vi));
+            vel.push(vi);
+            axis.push(s);
         }
-        let apply_b = |g: &mut Graph, b: &[Sv; 6], w: &Sv| -> Sv {
-            let x = [w.w[0], w.w[1], w.w[2], w.l[0], w.l[1], w.l[2]];
-            let mut out = [g.zero(); 6];
-            for (r, o) in out.iter_mut().enumerate() {
-                let terms: Vec<NodeId> = (0..6)
-                    .map(|k| {
-                        let e = if r < 3 { b[k].w[r] } else { b[k].l[r - 3] };
-                        g.mul(e, x[k])
-                    })
-                    .collect();
-                *o = g.sum(terms);
-            }
-            Sv {
-                w: [out[0], out[1], out[2]],
-                l: [out[3], out[4], out[5]],
-            }
-        };
-        // Forward passes: in pass j only the subtree of j moves with reference velocity e_j;
-        // its reference velocity in body b is s_bj, column j of b's body Jacobian.
-        let mut jac: Vec<Vec<Option<Sv>>> = Vec::with_capacity(n);
-        let mut forces: Vec<Vec<Sv>> = Vec::with_capacity(n);
-        for j in 0..n {
-            let mut rvel: Vec<Option<Sv>> = vec![None; n];
-            let mut acc: Vec<Option<Sv>> = vec![None; n];
-            let mut force: Vec<Sv> = vec![zero; n];
-            for i in j..n {
-                let (wp, ap) = if i == j {
-                    (zero, zero)
-                } else {
-                    match self.parent[i] {
-                        Some(p) if rvel[p].is_some() => {
-                            (rvel[p].unwrap_or(zero), acc[p].unwrap_or(zero))
-                        }
-                        _ => continue,
-                    }
-                };
-                let one = g.one();
-                let (ax, pr) = (&self.axis[i], self.prismatic[i]);
-                let wi = if i == j {
-                    Sv::joint(g, ax, pr, one)
-                } else {
-                    self.pose[i].motion_to_body(g, &wp)
-                };
-                let sqd = Sv::joint(g, ax, pr, qd[i]);
-                let cor = wi.cross_motion(g, &sqd);
-                let ai = if i == j {
-                    cor
-                } else {
-                    self.pose[i].motion_to_body(g, &ap).add(g, &cor)
-                };
-                if let Some(b) = &bmat[i] {
-                    let ia = self.inertia[i].apply(g, &ai);
-                    let bw = apply_b(g, b, &wi);
-                    force[i] = ia.add(g, &bw);
+        let mut c = vec![vec![g.zero(); n]; n];
+        for i in (0..n).rev() {
+            let (ic, dc, hc, s) = (comp_i[i], comp_d[i], comp_h[i], axis[i]);
+            let &(_, _, psi) = jac[i].last().expect("the body's own column");
+            let ds = dc.apply(g, &s);
+            let sh = s.cross_force(g, &hc);
+            let ipsi = ic.apply(g, &psi);
+            let f2 = ic.apply(g, &s);
+            let half = |g: &mut Graph, a: &Sv, b: &Sv, sign: f64| Sv {
+                w: [0, 1, 2].map(|k| g.sum_scaled(0.0, &[(a.w[k], 0.5), (b.w[k], 0.5 * sign)])),
+                l: [0, 1, 2].map(|k| g.sum_scaled(0.0, &[(a.l[k], 0.5), (b.l[k], 0.5 * sign)])),
+            };
+            let bs = half(g, &ds, &sh, 1.0);
+            let f1 = ipsi.add(g, &bs);
+            let f3 = half(g, &ds, &sh, -1.0);
+            for &(a, s_ia, p_ia) in &jac[i] {
+                c[a][i] = dot6(g, &s_ia, &f1);
+                if a != i {
+                    let x = dot6(g, &p_ia, &f2);
+                    let y = dot6(g, &s_ia, &f3);
+                    c[i][a] = g.add(x, y);
                 }
-                rvel[i] = Some(wi);
-                acc[i] = Some(ai);
             }
-            jac.push(rvel);
-            forces.push(force);
+            if let Some(p) = self.parent[i] {
+                let pose = &self.pose[i];
+                let ip = ic.to_parent(g, pose);
+                let dp = dc.to_parent(g, pose);
+                let hp = pose.force_to_parent(g, &hc);
+                comp_i[p] = comp_i[p].plus(g, &ip);
+                comp_d[p] = comp_d[p].plus(g, &dp);
+                comp_h[p] = comp_h[p].add(g, &hp);
+            }
         }
-        // Backward: accumulate each pass's forces within the subtree of j only. For k in the
-        // subtree, C_kj = S_kᵀ f_k; for an ancestor k of j, the force at k is the force at j
-        // carried up, and S_kᵀ (ᵏX_j* f_j) = s_jkᵀ f_j with s_jk = ʲX_k S_k from pass k.
-        let mut columns = Vec::with_capacity(n);
-        for j in 0..n {
-            let force = &mut forces[j];
-            let mut col = vec![g.zero(); n];
-            for i in (j..n).rev() {
-                if jac[j][i].is_none() {
-                    continue;
-                }
-                col[i] = force[i].joint_dot(g, &self.axis[i], self.prismatic[i]);
-                if i != j {
-                    if let Some(p) = self.parent[i] {
-                        let fp = self.pose[i].force_to_parent(g, &force[i]);
-                        force[p] = force[p].add(g, &fp);
-                    }
-                }
-            }
-            let fj = force[j];
-            let mut k = self.parent[j];
-            while let Some(a) = k {
-                let s = jac[a][j].unwrap_or(zero);
-                let terms: Vec<NodeId> = (0..3)
-                    .flat_map(|r| [(s.w[r], fj.w[r]), (s.l[r], fj.l[r])])
-                    .map(|(x, y)| g.mul(x, y))
-                    .collect();
-                col[a] = g.sum(terms);
-                k = self.parent[a];
-            }
-            columns.push(col);
-        }
-        columns
+        // Columns: c[row][column] above; return column-major.
+        (0..n).map(|j| (0..n).map(|k| c[k][j]).collect()).collect()
     }
+}
+
+/// `xᵀ f` for a motion and a force.
+fn dot6(g: &mut Graph, x: &Sv, f: &Sv) -> NodeId {
+    let terms: Vec<NodeId> = (0..3)
+        .flat_map(|r| [(x.w[r], f.w[r]), (x.l[r], f.l[r])])
+        .map(|(a, b)| g.mul(a, b))
+        .collect();
+    g.sum(terms)
 }
