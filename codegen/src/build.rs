@@ -243,7 +243,7 @@ impl Builder {
 
     /// Also writes `<out dir>/<file_name>` declaring every module
     /// (`pub mod <module> { include!(…) }`), the registry `MODELS` of `DynModel` handles,
-    /// `MODULE_NAMES`, `SOURCES` and the macro `with_model!`, for a crate that includes
+    /// `MODULE_NAMES`, `SOURCES`, `OPERATIONS` and the macro `with_model!`, for a crate that includes
     /// it at its root.
     pub fn registry(mut self, file_name: impl Into<String>) -> Builder {
         self.index = Some(file_name.into());
@@ -323,7 +323,14 @@ impl Builder {
         let mut seen = std::collections::BTreeSet::new();
         files.retain(|(p, _)| seen.insert(p.clone()));
 
-        let mut namer = Namer::new(&["find", "MODELS", "LINEAR_MODELS", "MODULE_NAMES", "SOURCES"]);
+        let mut namer = Namer::new(&[
+            "find",
+            "MODELS",
+            "LINEAR_MODELS",
+            "MODULE_NAMES",
+            "SOURCES",
+            "OPERATIONS",
+        ]);
         // The names given that are valid; a description whose name is rejected is still
         // generated (under its automatic name) so that its own errors are reported too.
         let mut named: Vec<(&Path, &str)> = Vec::new();
@@ -588,6 +595,11 @@ fn index(modules: &[GeneratedModule]) -> String {
         s,
         "/// The linear parameterization of every bundled model (`None` without unknown parameters), in the order of [`MODELS`].\npub static LINEAR_MODELS: &[Option<&dyn ::eldyn_runtime::DynLinear>] = &[{}];",
         list(&|m| format!("{}::LINEAR", m.module))
+    );
+    let _ = writeln!(
+        s,
+        "/// Scheduled operations of each generated function of every bundled model, in the order of [`MODELS`].\npub static OPERATIONS: &[&[(&str, usize)]] = &[{}];",
+        list(&|m| format!("{}::OPERATIONS", m.module))
     );
     let _ = writeln!(s, "/// Module names of [`MODELS`], in the same order.\npub static MODULE_NAMES: &[&str] = &[{}];", list(&|m| format!("{:?}", m.module)));
     let _ = writeln!(

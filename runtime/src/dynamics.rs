@@ -9,8 +9,7 @@ use crate::model::Model;
 
 /// Joint accelerations of `model` at state (`q`, `qd`) under torque `tau`.
 ///
-/// The bias C(q, q̇) q̇ + g(q) + f(q̇) is one fused call `model.tau(q, qd, qd, 0)` plus
-/// `model.friction(qd)`, and M(q) is factorised with [`Cholesky`], or with [`Lu`] for
+/// The bias C(q, q̇) q̇ + g(q) + f(q̇) is one call of [`Model::bias`], and M(q) is factorised with [`Cholesky`], or with [`Lu`] for
 /// models whose M is not symmetric ([`Model::SYMMETRIC_MASS`]).
 ///
 /// Errors: [`DynamicsError::NonFiniteInput`] naming `"q"`, `"qd"` or `"tau"`;
@@ -26,8 +25,7 @@ pub fn forward_dynamics<M: Model<N>, const N: usize>(
     check_input(q, "q")?;
     check_input(qd, "qd")?;
     check_input(tau, "tau")?;
-    let zero = SVector::<f64, N>::zeros();
-    let bias = model.tau(q, qd, qd, &zero) + model.friction(qd);
+    let bias = model.bias(q, qd);
     if !all_finite(&bias) {
         return Err(DynamicsError::NonFiniteOutput { what: "bias" });
     }

@@ -104,6 +104,12 @@ pub trait Model<const N: usize> {
         self.tau(q, qd, qd, qdd) + self.friction(qd)
     }
 
+    /// The bias of forward dynamics, C(q, q̇) q̇ + g(q) + f(q̇): the inverse dynamics at
+    /// q̈ = 0 (for generated tree models, their ordinary Newton–Euler pass).
+    fn bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        self.inverse_dynamics(q, qd, &SVector::zeros())
+    }
+
     /// Kinetic energy ½ q̇ᵀ M(q) q̇.
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64;
 
@@ -150,6 +156,9 @@ impl<M: Model<N> + ?Sized, const N: usize> Model<N> for &M {
         qdd: &SVector<f64, N>,
     ) -> SVector<f64, N> {
         (**self).inverse_dynamics(q, qd, qdd)
+    }
+    fn bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        (**self).bias(q, qd)
     }
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
         (**self).kinetic_energy(q, qd)

@@ -150,6 +150,14 @@ fn emitted_text_covers_every_feature() {
         "exotic has a denominator of several factors"
     );
     lacks("chain4", "use ::eldyn_runtime::math::");
+    // The ordinary inverse dynamics of trees, with and without friction; none for
+    // Lagrangian models.
+    has("xarm7_friction", "fn inverse_dynamics(");
+    has("xarm7_friction", "+ self.friction(qd)");
+    has("scara", "fn inverse_dynamics(");
+    lacks("scara", "self.friction(");
+    lacks("chain4", "fn inverse_dynamics(");
+    has("chain4", "pub const OPERATIONS: &[(&str, usize)]");
     // Christoffel matrices.
     has("exotic", "fn christoffel(");
     lacks("xarm7_friction", "fn christoffel(");

@@ -42,10 +42,11 @@ fn exercise<M: Model<N>, const N: usize>(model: M) -> usize {
         let g = model.gravity(&q);
         let t = model.tau(&q, &qd, &qd, &qd);
         let id = model.inverse_dynamics(&q, &qd, &qd);
+        let b = model.bias(&q, &qd);
         let f = model.friction(&qd);
         let e = model.kinetic_energy(&q, &qd) + model.potential_energy(&q);
         let a = forward_dynamics(&model, &q, &qd, &t);
-        (m, c, ck, g, t, id, f, e, a.is_ok())
+        (m, c, ck, g, t, id, b, f, e, a.is_ok())
     });
     count
 }

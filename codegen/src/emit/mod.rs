@@ -296,12 +296,29 @@ pub fn emit_module_with_bounds(
     emit_prepared(model, &dynamics, bounds)
 }
 
+/// Like [`emit_module`], also returning the scheduled operation count of every generated
+/// function (the module's `OPERATIONS`), in emission order.
+pub fn emit_module_counted(
+    model: &mut Model,
+) -> Result<(String, Vec<(&'static str, usize)>), Diagnostic> {
+    let dynamics = model.dynamics();
+    emit_counted(model, &dynamics, None)
+}
+
 /// Emission from dynamics already derived (so bounds can be computed from the same ones).
 pub fn emit_prepared(
     model: &Model,
     dynamics: &Dynamics,
     bounds: Option<&crate::bounds::Bounds>,
 ) -> Result<String, Diagnostic> {
+    emit_counted(model, dynamics, bounds).map(|(text, _)| text)
+}
+
+fn emit_counted(
+    model: &Model,
+    dynamics: &Dynamics,
+    bounds: Option<&crate::bounds::Bounds>,
+) -> Result<(String, Vec<(&'static str, usize)>), Diagnostic> {
     if model.graph.over_budget() {
         return Err(Diagnostic::new(
             &model.source,
@@ -318,7 +335,7 @@ fn emit_with(
     model: &Model,
     d: &Dynamics,
     bounds: Option<&crate::bounds::Bounds>,
-) -> Result<String, String> {
+) -> Result<(String, Vec<(&'static str, usize)>), String> {
     let n = model.dof();
     let graph = &model.graph;
     let type_name = format_ident!("{}", names::camel(&model.name));
@@ -331,6 +348,7 @@ fn emit_with(
         "FRICTION_VISCOUS",
         "FRICTION_COULOMB",
         "DESCRIPTION",
+        "OPERATIONS",
     ]);
 
     // Parameters as named constants.
@@ -378,17 +396,19 @@ fn emit_with(
 
     let mut fns = TokenStream::new();
     let mut math = (false, false, false, false);
-    let mut track = |b: &Body| {
+    let mut ops: Vec<(&'static str, usize)> = Vec::new();
+    let mut track = |name: &'static str, b: &Body| {
         math.0 |= b.uses_sin;
         math.1 |= b.uses_cos;
         math.2 |= b.uses_sqrt;
+        ops.push((name, b.ops));
     };
     let src = &model.source;
 
     // M(q)
     {
         let b = body(graph, &names, &model.mass, "M(q)")?;
-        track(&b);
+        track("mass_matrix", &b);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
         let stmts = &b.stmts;
@@ -412,7 +432,7 @@ fn emit_with(
             }
         }
         let b = body(graph, &names, &outs, "the Christoffel symbols")?;
-        track(&b);
+        track("christoffel", &b);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
         let stmts = &b.stmts;
@@ -429,7 +449,7 @@ fn emit_with(
     // C(q, q̇)
     {
         let b = body(graph, &names, &d.coriolis, "C(q, q̇)")?;
-        track(&b);
+        track("coriolis", &b);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
         let qd = arg_name(&args, "qd");
@@ -445,7 +465,7 @@ fn emit_with(
     // g(q)
     {
         let b = body(graph, &names, &d.gravity, "g(q)")?;
-        track(&b);
+        track("gravity", &b);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
         let stmts = &b.stmts;
@@ -463,7 +483,7 @@ fn emit_with(
     // τ(q, q̇, v, a)
     {
         let b = body(graph, &names, &d.tau, "τ(q, q̇, v, a)")?;
-        track(&b);
+        track("tau", &b);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
         let qd = arg_name(&args, "qd");
@@ -479,6 +499,40 @@ fn emit_with(
             #[doc = #doc]
             #[inline]
             fn tau(&self, #q: &SVector<f64, N>, #qd: &SVector<f64, N>, #v: &SVector<f64, N>, #a: &SVector<f64, N>) -> SVector<f64, N> { #lets #stmts #out }
+        });
+    }
+    // The ordinary Newton–Euler inverse dynamics of tree models.
+    let any_friction = model
+        .coordinates
+        .iter()
+        .any(|c| c.viscous != 0.0 || c.coulomb != 0.0);
+    let plus_friction = if any_friction {
+        quote!(+ self.friction(qd))
+    } else {
+        TokenStream::new()
+    };
+    if let Some(inverse) = &d.inverse {
+        let b = body(graph, &names, inverse, "the inverse dynamics")?;
+        track("inverse_dynamics", &b);
+        let (lets, args) = bindings(graph, &names, &b);
+        let q = arg_name(&args, "q");
+        let qd = if any_friction {
+            quote!(qd)
+        } else {
+            let id = arg_name(&args, "qd");
+            quote!(#id)
+        };
+        let a = arg_name(&args, "a");
+        let stmts = &b.stmts;
+        let out = vector(&b.outputs);
+        let doc = format!(
+            " τ = M(q) q̈ + C(q, q̇) q̇ + g(q) + f(q̇) by the ordinary Newton–Euler pass (velocity product V ×* I V); {} operations.",
+            b.ops
+        );
+        fns.extend(quote! {
+            #[doc = #doc]
+            #[inline]
+            fn inverse_dynamics(&self, #q: &SVector<f64, N>, #qd: &SVector<f64, N>, #a: &SVector<f64, N>) -> SVector<f64, N> { #lets #stmts #out #plus_friction }
         });
     }
     // Friction.
@@ -525,7 +579,7 @@ fn emit_with(
     // Energies.
     {
         let b = body(graph, &names, &[d.kinetic], "the kinetic energy")?;
-        track(&b);
+        track("kinetic_energy", &b);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
         let qd = arg_name(&args, "qd");
@@ -537,7 +591,7 @@ fn emit_with(
             fn kinetic_energy(&self, #q: &SVector<f64, N>, #qd: &SVector<f64, N>) -> f64 { #lets #stmts #out }
         });
         let b = body(graph, &names, &[model.potential], "the potential energy")?;
-        track(&b);
+        track("potential_energy", &b);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
         let stmts = &b.stmts;
@@ -563,8 +617,8 @@ fn emit_with(
         (none, TokenStream::new())
     } else {
         let r = regressor::emit(model, linear, &names, &type_name)?;
-        for b in &r.bodies {
-            track(b);
+        for (b, name) in r.bodies.iter().zip(&r.names) {
+            track(name, b);
         }
         math.3 |= r.uses_sign;
         (r.items, r.imp)
@@ -601,6 +655,10 @@ fn emit_with(
         )
     };
     let n_lit = Literal::usize_unsuffixed(n);
+    let op_items = ops.iter().map(|(name, k)| {
+        let k = Literal::usize_unsuffixed(*k);
+        quote!((#name, #k))
+    });
     let model_name = &model.name;
     let type_doc = format!(
         " The `{}` model{}.",
@@ -623,6 +681,9 @@ fn emit_with(
         pub const NAMES: [&str; N] = [#(#coord_names),*];
         /// One-line description from the description file.
         pub const DESCRIPTION: &str = #description;
+        /// Scheduled operations (sums, products, sin, cos, sqrt) of each generated function,
+        /// a measure of its cost that does not depend on the machine.
+        pub const OPERATIONS: &[(&str, usize)] = &[#(#op_items),*];
         #consts
 
         #[doc = #type_doc]
@@ -646,9 +707,10 @@ fn emit_with(
     let file: syn::File = syn::parse2(tokens.clone())
         .map_err(|e| format!("internal error: generated code does not parse: {e}\n{tokens}"))?;
     let body = prettyplease::unparse(&file);
-    Ok(format!(
+    let text = format!(
         "// @generated by eldyn-codegen {GENERATOR_VERSION} from {src}\n// Do not edit: change the description and rebuild.\n\n{body}"
-    ))
+    );
+    Ok((text, ops))
 }
 
 fn bound_tokens(v: &crate::bounds::Value, what: &str) -> Result<TokenStream, String> {

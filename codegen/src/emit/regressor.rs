@@ -103,6 +103,8 @@ pub(super) struct Emitted {
     pub uses_sign: bool,
     /// Operation counts, for the documentation.
     pub bodies: Vec<Body>,
+    /// The name of each function of `bodies`, in the same order.
+    pub names: Vec<&'static str>,
 }
 
 /// The regressor items of `model`.
@@ -118,6 +120,7 @@ pub(super) fn emit(
     let src = &model.source;
     let mut fns = TokenStream::new();
     let mut bodies = Vec::new();
+    let mut fn_names = Vec::new();
     let mut uses_sign = false;
     let forms = &linear.forms;
     let flat = |rows: &[Vec<NodeId>]| -> Vec<NodeId> { rows.iter().flatten().copied().collect() };
@@ -243,6 +246,7 @@ pub(super) fn emit(
             fn #fname(&self, #sig) -> #ret { #lets #stmts #out }
         });
         bodies.push(b);
+        fn_names.push(item.name);
     }
 
     let mut params = Vec::new();
@@ -299,5 +303,6 @@ pub(super) fn emit(
         imp,
         uses_sign,
         bodies,
+        names: fn_names,
     })
 }

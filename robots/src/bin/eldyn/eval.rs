@@ -44,8 +44,11 @@ pub fn list(args: &Args) -> Result<(), CliError> {
 pub fn generate(args: &Args) -> Result<(), CliError> {
     let file = args.one_positional("description file")?;
     let mut model = eldyn_codegen::load_with(Path::new(file), file, &load_options(args)?)?;
-    let text = eldyn_codegen::emit_module(&mut model)?;
+    let (text, ops) = eldyn_codegen::emit_module_counted(&mut model)?;
     print!("{text}");
+    // The cost of each function on standard error, so the module text stays pipeable.
+    let counts: Vec<String> = ops.iter().map(|(f, k)| format!("{f} {k}")).collect();
+    eprintln!("operations: {}", counts.join(", "));
     Ok(())
 }
 

@@ -1,0 +1,125 @@
+//! Scheduled operation counts of the bundled arms, pinned within ±5 %: the cost of the
+//! generated code measured without timing anything, so a regression of the emitter (or of
+//! the Newton–Euler and composite formulations behind it) fails here on any machine.
+//! After an intended change, update the numbers (`eldyn generate <file>` prints them).
+
+/// (function, operations) of the Panda, the UR5 and the PUMA 560.
+const PINNED: [(&str, &[(&str, usize)]); 3] = [
+    (
+        "panda",
+        &[
+            ("mass_matrix", 1185),
+            ("coriolis", 1494),
+            ("gravity", 209),
+            ("tau", 1315),
+            ("inverse_dynamics", 753),
+            ("kinetic_energy", 1214),
+            ("potential_energy", 67),
+            ("phi", 1411),
+            ("regressor", 1174),
+            ("gravity_regressor", 202),
+        ],
+    ),
+    (
+        "ur5",
+        &[
+            ("mass_matrix", 524),
+            ("coriolis", 780),
+            ("gravity", 66),
+            ("tau", 866),
+            ("inverse_dynamics", 488),
+            ("kinetic_energy", 545),
+            ("potential_energy", 39),
+            ("phi", 853),
+            ("regressor", 666),
+            ("gravity_regressor", 74),
+        ],
+    ),
+    (
+        "puma560",
+        &[
+            ("mass_matrix", 468),
+            ("coriolis", 762),
+            ("gravity", 49),
+            ("tau", 818),
+            ("inverse_dynamics", 455),
+            ("kinetic_energy", 488),
+            ("potential_energy", 32),
+            ("phi", 942),
+            ("regressor", 752),
+            ("gravity_regressor", 101),
+        ],
+    ),
+];
+
+fn operations(module: &str) -> &'static [(&'static str, usize)] {
+    let i = eldyn_robots::MODULE_NAMES
+        .iter()
+        .position(|m| *m == module)
+        .unwrap_or_else(|| panic!("`{module}` is bundled"));
+    eldyn_robots::OPERATIONS[i]
+}
+
+fn count(module: &str, function: &str) -> usize {
+    operations(module)
+        .iter()
+        .find(|(f, _)| *f == function)
+        .unwrap_or_else(|| panic!("{module} has no `{function}`"))
+        .1
+}
+
+#[test]
+fn operation_counts_of_the_bundled_arms_stay_within_five_percent() {
+    let mut failures = Vec::new();
+    for (module, pinned) in PINNED {
+        for &(function, want) in pinned {
+            let got = count(module, function);
+            let (lo, hi) = (want as f64 * 0.95, want as f64 * 1.05);
+            if !(lo..=hi).contains(&(got as f64)) {
+                failures.push(format!(
+                    "{module}::{function}: {got} operations, pinned {want}"
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn the_coriolis_matrix_costs_at_most_1_6_mass_matrices_and_inverse_dynamics_less_than_tau() {
+    for module in ["panda", "ur5", "gripper_arm"] {
+        let (m, c) = (count(module, "mass_matrix"), count(module, "coriolis"));
+        assert!(
+            c as f64 <= 1.6 * m as f64,
+            "{module}: C {c} operations, M {m}"
+        );
+    }
+    for module in ["panda", "ur5", "puma560", "gripper_arm", "pelican_urdf"] {
+        let (id, tau) = (count(module, "inverse_dynamics"), count(module, "tau"));
+        assert!(id < tau, "{module}: inverse dynamics {id}, τ {tau}");
+    }
+}
+
+#[test]
+fn every_module_lists_the_functions_it_defines() {
+    for (i, module) in eldyn_robots::MODULE_NAMES.iter().enumerate() {
+        let ops = eldyn_robots::OPERATIONS[i];
+        let names: Vec<&str> = ops.iter().map(|(f, _)| *f).collect();
+        for f in [
+            "mass_matrix",
+            "coriolis",
+            "gravity",
+            "tau",
+            "kinetic_energy",
+        ] {
+            assert!(names.contains(&f), "{module}: {names:?}");
+        }
+        // Trees have the ordinary Newton–Euler inverse dynamics; Lagrangian models the
+        // Christoffel matrices from M.
+        let tree = eldyn_robots::SOURCES[i].ends_with(".urdf")
+            || eldyn_robots::SOURCES[i].ends_with(".dh.toml");
+        assert_eq!(names.contains(&"inverse_dynamics"), tree, "{module}");
+        assert_eq!(names.contains(&"christoffel"), !tree, "{module}");
+        assert!(ops.iter().all(|(_, k)| *k < 5000), "{module}: {ops:?}");
+    }
+}
