@@ -14,6 +14,9 @@ use names::Namer;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
+/// The scheduled operation count of each generated function, by function name.
+pub type Operations = Vec<(&'static str, usize)>;
+
 /// Version of the generator, written into every `@generated` header.
 pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
 
@@ -298,9 +301,7 @@ pub fn emit_module_with_bounds(
 
 /// Like [`emit_module`], also returning the scheduled operation count of every generated
 /// function (the module's `OPERATIONS`), in emission order.
-pub fn emit_module_counted(
-    model: &mut Model,
-) -> Result<(String, Vec<(&'static str, usize)>), Diagnostic> {
+pub fn emit_module_counted(model: &mut Model) -> Result<(String, Operations), Diagnostic> {
     let dynamics = model.dynamics();
     emit_counted(model, &dynamics, None)
 }
@@ -318,7 +319,7 @@ fn emit_counted(
     model: &Model,
     dynamics: &Dynamics,
     bounds: Option<&crate::bounds::Bounds>,
-) -> Result<(String, Vec<(&'static str, usize)>), Diagnostic> {
+) -> Result<(String, Operations), Diagnostic> {
     if model.graph.over_budget() {
         return Err(Diagnostic::new(
             &model.source,
@@ -335,7 +336,7 @@ fn emit_with(
     model: &Model,
     d: &Dynamics,
     bounds: Option<&crate::bounds::Bounds>,
-) -> Result<(String, Vec<(&'static str, usize)>), String> {
+) -> Result<(String, Operations), String> {
     let n = model.dof();
     let graph = &model.graph;
     let type_name = format_ident!("{}", names::camel(&model.name));
@@ -396,7 +397,7 @@ fn emit_with(
 
     let mut fns = TokenStream::new();
     let mut math = (false, false, false, false);
-    let mut ops: Vec<(&'static str, usize)> = Vec::new();
+    let mut ops: Operations = Vec::new();
     let mut track = |name: &'static str, b: &Body| {
         math.0 |= b.uses_sin;
         math.1 |= b.uses_cos;

@@ -143,7 +143,7 @@ impl SpatialInertia {
     /// The same inertia in the parent frame of `pose`, ᵖX* I ᶜX_p: h′ = R h + m p,
     /// Ī′ = R Ī Rᵀ + 2(r·p) 1 − r pᵀ − p rᵀ + m(|p|² 1 − p pᵀ) with r = R h. Linear in
     /// (m, h, Ī), so it also carries the rate of an inertia (m = 0).
-    pub fn to_parent(&self, g: &mut Graph, pose: &Pose) -> SpatialInertia {
+    pub fn in_parent(&self, g: &mut Graph, pose: &Pose) -> SpatialInertia {
         if self.zero {
             return *self;
         }
@@ -482,8 +482,8 @@ impl SpatialTree {
             }
             if let Some(p) = self.parent[i] {
                 let pose = &self.pose[i];
-                let ip = ic.to_parent(g, pose);
-                let dp = dc.to_parent(g, pose);
+                let ip = ic.in_parent(g, pose);
+                let dp = dc.in_parent(g, pose);
                 let hp = pose.force_to_parent(g, &hc);
                 comp_i[p] = comp_i[p].plus(g, &ip);
                 comp_d[p] = comp_d[p].plus(g, &dp);
