@@ -8,7 +8,7 @@ use eldyn_benches::{description, state};
 use eldyn_codegen::expr::Evaluator;
 use eldyn_codegen::reference;
 use eldyn_runtime::nalgebra::SVector;
-use eldyn_runtime::{LinearModel, Model};
+use eldyn_runtime::{forward_dynamics, LinearModel, Model};
 
 fn generated<M: Model<N>, const N: usize>(c: &mut Criterion, group: &str, model: M) {
     let (q, qd, qdd) = state(N);
@@ -32,6 +32,13 @@ fn generated<M: Model<N>, const N: usize>(c: &mut Criterion, group: &str, model:
                 black_box(&qdd),
             )
         })
+    });
+    g.bench_function("generated/id", |b| {
+        b.iter(|| model.inverse_dynamics(black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    let tau = model.inverse_dynamics(&q, &qd, &qdd);
+    g.bench_function("generated/fd", |b| {
+        b.iter(|| forward_dynamics(&model, black_box(&q), black_box(&qd), black_box(&tau)))
     });
     g.finish();
 }
@@ -102,6 +109,21 @@ fn tree_reference(c: &mut Criterion, group: &str, file: &str) {
     });
     g.bench_function("reference/tau", |b| {
         b.iter(|| reference::rnea(&tree, black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    // Forward dynamics: CRBA, the RNEA bias and nalgebra's dynamic Cholesky.
+    let tau = reference::rnea(&tree, &q, &qd, &qdd).expect("bundled");
+    let zero = vec![0.0; q.len()];
+    g.bench_function("reference/fd", |b| {
+        b.iter(|| {
+            let m = reference::crba(&tree, black_box(&q)).expect("bundled");
+            let bias =
+                reference::rnea(&tree, black_box(&q), black_box(&qd), &zero).expect("bundled");
+            let rhs = eldyn_runtime::nalgebra::DVector::from_iterator(
+                q.len(),
+                tau.iter().zip(&bias).map(|(t, b)| t - b),
+            );
+            m.cholesky().map(|c| c.solve(&rhs))
+        })
     });
     g.finish();
 }
