@@ -411,13 +411,13 @@ impl SpatialTree {
     ///
     /// With s_ia = ⁱX_a S_a (column a of body i's Jacobian, in body i's frame) and
     /// ψ̇_a = V_a × S_a carried the same way (ψ̇_ia), the Christoffel C of
-    /// [`SpatialTree::body_force`] is, for a an ancestor of i or i itself,
+    /// the fused pass is, for a an ancestor of i or i itself,
     ///
     /// C_ai = s_iaᵀ (Iᶜ_i ψ̇_i + Bᶜ_i S_i),  C_ia = (Iᶜ_i S_i)ᵀ ψ̇_ia + (Bᶜ_iᵀ S_i)ᵀ s_ia,
     ///
     /// and zero for coordinates on different branches. Iᶜ_i is the composite inertia of the
     /// subtree of i and Bᶜ_i = Σ ⁱX_b* B′_b ᵇX_i with B′(V) = ½[V×* I − I V× + (· ×* I V)]
-    /// (the body-frame B of [`SpatialTree::body_force`] less I V×, which moves J̇ from the
+    /// (the body-frame B of the fused pass less I V×, which moves J̇ from the
     /// body's frame to a fixed one). B′ = ½[İ + (· ×* h)] with İ = V×* I − I V× the rate
     /// of the inertia and h = I V the momentum, so the composite is carried as two
     /// quantities that transform like an inertia and a force: Bᶜ S = ½[Dᶜ S + S ×* Hᶜ] and
