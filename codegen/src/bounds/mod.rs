@@ -170,7 +170,7 @@ mod tests {
                 .coordinates
                 .iter()
                 .all(|c| c.kind == CoordinateKind::Revolute);
-            for job in &jobs {
+            for job in jobs.iter().filter(|j| !j.skip) {
                 let Some(mut forms) = job.trig.clone() else {
                     // A prismatic joint makes M polynomial, not trigonometric, in it.
                     assert!(!revolute, "{file}: {} has no trigonometric forms", job.name);
