@@ -20,39 +20,6 @@ use super::{
 use crate::error::all_finite;
 use crate::linear::LinearModel;
 
-/// The sampled step (backward rectangle rule), reset and state access shared by the laws
-/// whose state is the estimate θ̂ (fields `theta`, `theta0`, `clock`).
-macro_rules! estimate_state {
-    () => {
-        fn step(
-            &mut self,
-            t: f64,
-            m: &Measured<N>,
-            r: &Reference<N>,
-        ) -> Result<ControlOutput<N>, ControlError> {
-            check_inputs(t, m, r)?;
-            let dt = self.clock.tick(t)?;
-            let d = self.state_derivative(&self.theta, t, m, r)?;
-            self.theta += d * dt;
-            let theta = self.theta;
-            self.output(&theta, t, m, r)
-        }
-
-        fn reset(&mut self) {
-            self.theta = self.theta0;
-            self.clock.reset();
-        }
-
-        fn state(&self) -> Self::State {
-            self.theta
-        }
-
-        fn set_state(&mut self, state: Self::State) {
-            self.theta = state;
-        }
-    };
-}
-
 /// Symmetric positive definite check by Cholesky; `what` names the gain in the error.
 pub(super) fn check_spd<const R: usize>(
     g: &SMatrix<f64, R, R>,
@@ -133,7 +100,7 @@ impl<M: LinearModel<N, P>, const N: usize, const P: usize> Controller<N>
 {
     type State = SVector<f64, P>;
 
-    estimate_state!();
+    integrated_state!(theta, theta0, check_inputs);
 
     fn output(
         &self,
@@ -286,7 +253,7 @@ impl<M: LinearModel<N, P>, const N: usize, const P: usize> Controller<N>
 {
     type State = SVector<f64, P>;
 
-    estimate_state!();
+    integrated_state!(theta, theta0, check_inputs);
 
     fn output(
         &self,

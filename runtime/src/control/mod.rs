@@ -20,6 +20,42 @@ use crate::error::{all_finite, DynamicsError};
 use crate::integrate::OdeState;
 pub use crate::trajectory::Reference;
 
+/// The sampled step (backward rectangle rule), reset and state access of a law whose state
+/// `self.$state` (initially `self.$initial`) is integrated: the step checks its inputs with
+/// `$check`, advances the state by `(t_k − t_{k−1})·state_derivative(measured at t_k)` with
+/// [`OdeState::add_scaled`](crate::integrate::OdeState::add_scaled) and returns the output
+/// at the new state. The law provides `clock`, `state_derivative` and `output`.
+macro_rules! integrated_state {
+    ($state:ident, $initial:ident, $check:path) => {
+        fn step(
+            &mut self,
+            t: f64,
+            m: &Measured<N>,
+            r: &Reference<N>,
+        ) -> Result<ControlOutput<N>, ControlError> {
+            $check(t, m, r)?;
+            let dt = self.clock.tick(t)?;
+            let d = self.state_derivative(&self.$state, t, m, r)?;
+            self.$state = crate::integrate::OdeState::add_scaled(&self.$state, dt, &d);
+            let s = self.$state;
+            self.output(&s, t, m, r)
+        }
+
+        fn reset(&mut self) {
+            self.$state = self.$initial;
+            self.clock.reset();
+        }
+
+        fn state(&self) -> Self::State {
+            self.$state
+        }
+
+        fn set_state(&mut self, state: Self::State) {
+            self.$state = state;
+        }
+    };
+}
+
 pub mod adaptive;
 pub mod arc;
 pub mod compensation;

@@ -318,32 +318,7 @@ where
 {
     type State = FilterState<N, P>;
 
-    fn step(
-        &mut self,
-        t: f64,
-        m: &Measured<N>,
-        r: &Reference<N>,
-    ) -> Result<ControlOutput<N>, ControlError> {
-        check_position(t, m, r)?;
-        let dt = self.clock.tick(t)?;
-        let d = self.state_derivative(&self.state, t, m, r)?;
-        self.state = self.state.add_scaled(dt, &d);
-        let s = self.state;
-        self.output(&s, t, m, r)
-    }
-
-    fn reset(&mut self) {
-        self.state = self.state0;
-        self.clock.reset();
-    }
-
-    fn state(&self) -> Self::State {
-        self.state
-    }
-
-    fn set_state(&mut self, state: Self::State) {
-        self.state = state;
-    }
+    integrated_state!(state, state0, check_position);
 
     fn output(
         &self,
@@ -556,32 +531,7 @@ where
 {
     type State = FilterState<N, P>;
 
-    fn step(
-        &mut self,
-        t: f64,
-        m: &Measured<N>,
-        r: &Reference<N>,
-    ) -> Result<ControlOutput<N>, ControlError> {
-        check_position(t, m, r)?;
-        let dt = self.clock.tick(t)?;
-        let d = self.state_derivative(&self.state, t, m, r)?;
-        self.state = self.state.add_scaled(dt, &d);
-        let s = self.state;
-        self.output(&s, t, m, r)
-    }
-
-    fn reset(&mut self) {
-        self.state = self.state0;
-        self.clock.reset();
-    }
-
-    fn state(&self) -> Self::State {
-        self.state
-    }
-
-    fn set_state(&mut self, state: Self::State) {
-        self.state = state;
-    }
+    integrated_state!(state, state0, check_position);
 
     fn output(
         &self,
