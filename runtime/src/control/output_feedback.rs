@@ -176,6 +176,15 @@ impl OutputFeedbackGains<2, 8> {
     }
 }
 
+/// θ̂, or an error value when it is not finite.
+fn finite_estimate<const P: usize>(th: SVector<f64, P>) -> Result<SVector<f64, P>, ControlError> {
+    if all_finite(&th) {
+        Ok(th)
+    } else {
+        Err(ControlError::NonFiniteOutput { what: "theta_hat" })
+    }
+}
+
 fn positive(x: f64, what: &'static str) -> Result<(), ControlError> {
     if x.is_finite() && x > 0.0 {
         Ok(())
@@ -282,14 +291,18 @@ where
         r: &Reference<N>,
     ) -> Result<SVector<f64, P>, ControlError> {
         check_position(t, m, r)?;
-        let e = r.q - m.q;
         let y = self.model.regressor(&r.q, &r.qd, &r.qdd);
-        let th = self.theta0 + self.g.gamma * (y.transpose() * e - state.integral);
-        if all_finite(&th) {
-            Ok(th)
-        } else {
-            Err(ControlError::NonFiniteOutput { what: "theta_hat" })
-        }
+        self.estimate(state, &(r.q - m.q), &y)
+    }
+
+    /// θ̂ of (31) from the tracking error `e` and Y_d = `y`, already evaluated.
+    fn estimate(
+        &self,
+        state: &FilterState<N, P>,
+        e: &SVector<f64, N>,
+        y: &SMatrix<f64, N, P>,
+    ) -> Result<SVector<f64, P>, ControlError> {
+        finite_estimate(self.theta0 + self.g.gamma * (y.transpose() * e - state.integral))
     }
 
     /// ϑ̃ = x + Bq̃ of (30).
@@ -330,12 +343,12 @@ where
         check_position(t, m, r)?;
         Self::check_state(state)?;
         let e = r.q - m.q;
-        let theta = self.theta_hat(state, t, m, r)?;
+        let yd = self.model.regressor(&r.q, &r.qd, &r.qdd);
+        let theta = self.estimate(state, &e, &yd)?;
         let vt = self.filter_output(state, m, r);
         // (28)
         let feedback = self.g.kv * tanh(&vt) + self.g.kp * tanh(&(e * self.g.sigma));
-        let feedforward = self.model.regressor(&r.q, &r.qd, &r.qdd) * theta
-            + self.model.regressor_nominal(&r.q, &r.qd, &r.qdd);
+        let feedforward = yd * theta + self.model.regressor_nominal(&r.q, &r.qd, &r.qdd);
         ControlOutput::from_terms(feedback, feedforward, SVector::zeros())
     }
 
@@ -513,14 +526,18 @@ where
         r: &Reference<N>,
     ) -> Result<SVector<f64, P>, ControlError> {
         check_position(t, m, r)?;
-        let e = r.q - m.q;
         let y = self.model.regressor(&r.q, &r.qd, &r.qdd);
-        let th = self.theta0 + self.g.gamma * (y.transpose() * e + state.integral);
-        if all_finite(&th) {
-            Ok(th)
-        } else {
-            Err(ControlError::NonFiniteOutput { what: "theta_hat" })
-        }
+        self.estimate(state, &(r.q - m.q), &y)
+    }
+
+    /// θ̂ of (61) from the tracking error `e` and Y_d = `y`, already evaluated.
+    fn estimate(
+        &self,
+        state: &FilterState<N, P>,
+        e: &SVector<f64, N>,
+        y: &SMatrix<f64, N, P>,
+    ) -> Result<SVector<f64, P>, ControlError> {
+        finite_estimate(self.theta0 + self.g.gamma * (y.transpose() * e + state.integral))
     }
 }
 
@@ -543,15 +560,15 @@ where
         check_position(t, m, r)?;
         let e = r.q - m.q;
         let y = self.filter_output(state, m, r)?;
-        let theta = self.theta_hat(state, t, m, r)?;
+        let yd = self.model.regressor(&r.q, &r.qd, &r.qdd);
+        let theta = self.estimate(state, &e, &yd)?;
         // (58)
         let barrier = y.map(|v| {
             let d = 1.0 - v * v;
             v / (d * d)
         });
         let feedback = self.g.ka4.component_mul(&tanh(&e)) - self.g.kf.component_mul(&barrier);
-        let feedforward = self.model.regressor(&r.q, &r.qd, &r.qdd) * theta
-            + self.model.regressor_nominal(&r.q, &r.qd, &r.qdd);
+        let feedforward = yd * theta + self.model.regressor_nominal(&r.q, &r.qd, &r.qdd);
         ControlOutput::from_terms(feedback, feedforward, SVector::zeros())
     }
 
