@@ -1030,6 +1030,63 @@ type Extra<'a, const N: usize, S> = dyn Fn(&Sample<'_, N, S>, &mut Vec<f64>) + '
 /// [`run`], logging `extra_names` signals read off each sample (the controller state, or
 /// the estimate computed from it) by `extra` too (the CSV columns after τ, and a third plot
 /// panel).
+/// The CSV and plot recorder of a run and its `--window` statistics. The CSV and the plot
+/// file are created before the run, so that a long run does not fail at its end because a
+/// file cannot be written.
+fn recorder(
+    c: &Common,
+    names: &[String],
+    extra_names: &[String],
+) -> Result<(Recorder, Option<WindowStats>), CliError> {
+    let csv = c.csv.as_deref().map(create).transpose()?;
+    if let Some(path) = &c.plot {
+        create(path)?;
+    }
+    let rec = Recorder::new(
+        names,
+        extra_names,
+        c.steps,
+        c.every,
+        csv,
+        c.plot.is_some().then_some(PLOT_BUCKETS),
+        Progress::new(c.steps, c.steps as f64 * c.dt),
+    )
+    .map_err(|e| CliError(format!("cannot write the CSV: {e}")))?;
+    let window = c
+        .window
+        .map(|(from, to)| WindowStats::new(from, to, names.len()));
+    Ok((rec, window))
+}
+
+/// The end of a run: a failed run removes the plot placeholder [`recorder`] created and
+/// reports the error (and whether the CSV holds the samples up to then); a failed CSV
+/// write is an error naming the file.
+fn finish<T>(
+    c: &Common,
+    result: Result<T, eldyn_runtime::SimulationError>,
+    written: std::io::Result<()>,
+) -> Result<(), CliError> {
+    if let Err(e) = result {
+        if let Some(path) = &c.plot {
+            let _ = std::fs::remove_file(path);
+        }
+        let kept = match (&c.csv, &written) {
+            (Some(p), Ok(())) => format!(" ({} holds the samples up to then)", p.display()),
+            _ => String::new(),
+        };
+        return Err(CliError(format!("simulation failed: {e}{kept}")));
+    }
+    written.map_err(|e| {
+        CliError(format!(
+            "cannot write {}: {e}",
+            c.csv
+                .as_deref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default()
+        ))
+    })
+}
+
 fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
     plant: M,
     controller: &mut C,
@@ -1038,27 +1095,10 @@ fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
     extra: &Extra<'_, N, C::State>,
 ) -> Result<Summary, CliError> {
     let c = s.common;
-    let csv = c.csv.as_deref().map(create).transpose()?;
-    // Fail before a long run, not after it, if the plot cannot be written.
-    if let Some(path) = &c.plot {
-        create(path)?;
-    }
+    let (mut rec, mut window) = recorder(c, &s.names, extra_names)?;
     // Standard error, so that the summary on standard output stays one line.
     eprintln!("{}", s.tuning);
     let t_final = c.steps as f64 * c.dt;
-    let mut rec = Recorder::new(
-        &s.names,
-        extra_names,
-        c.steps,
-        c.every,
-        csv,
-        c.plot.is_some().then_some(PLOT_BUCKETS),
-        Progress::new(c.steps, t_final),
-    )
-    .map_err(|e| CliError(format!("cannot write the CSV: {e}")))?;
-    let mut window = c
-        .window
-        .map(|(from, to)| WindowStats::new(from, to, s.names.len()));
     let mut values: Vec<f64> = Vec::with_capacity(extra_names.len());
     let result = simulate_closed_loop(
         &plant,
@@ -1083,25 +1123,7 @@ fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
             );
         },
     );
-    let written = rec.finish();
-    let csv_name = || {
-        c.csv
-            .as_deref()
-            .map(|p| p.display().to_string())
-            .unwrap_or_default()
-    };
-    if let Err(e) = result {
-        // No plot of a failed run: remove the placeholder created above.
-        if let Some(path) = &c.plot {
-            let _ = std::fs::remove_file(path);
-        }
-        let kept = match (&c.csv, &written) {
-            (Some(p), Ok(())) => format!(" ({} holds the samples up to then)", p.display()),
-            _ => String::new(),
-        };
-        return Err(CliError(format!("simulation failed: {e}{kept}")));
-    }
-    written.map_err(|e| CliError(format!("cannot write {}: {e}", csv_name())))?;
+    finish(c, result, rec.finish())?;
     if let Some(path) = &c.plot {
         let (eu, tu) = s.units;
         let unit = |u: &str| {

@@ -14,8 +14,8 @@
 //! (min 3.13 without disturbance), so the law never reaches the corner of the saturation
 //! in (8) and is smooth along the trajectory.
 
-use super::record::{Progress, Recorder};
-use super::{create, exact, plot, positive, Common, Desired, WindowStats, PLOT_BUCKETS};
+use super::record::Recorder;
+use super::{exact, plot, positive, Common, Desired};
 use crate::args::Args;
 use crate::CliError;
 use eldyn_robots::boom_crane::BoomCrane;
@@ -270,24 +270,8 @@ pub(super) fn simulate(args: &Args, c: &Common) -> Result<super::Summary, CliErr
             .collect();
     extra_names.extend(names.iter().map(|n| format!("d_s.{n}")));
 
-    let csv = c.csv.as_deref().map(create).transpose()?;
-    if let Some(path) = &c.plot {
-        create(path)?;
-    }
     let t_final = c.steps as f64 * c.dt;
-    let mut rec = Recorder::new(
-        &names,
-        &extra_names,
-        c.steps,
-        c.every,
-        csv,
-        c.plot.is_some().then_some(PLOT_BUCKETS),
-        Progress::new(c.steps, t_final),
-    )
-    .map_err(|e| CliError(format!("cannot write the CSV: {e}")))?;
-    let mut window = c
-        .window
-        .map(|(from, to)| WindowStats::new(from, to, names.len()));
+    let (mut rec, mut window) = super::recorder(c, &names, &extra_names)?;
     let p = lyapunov_companion(
         (setup::h() * setup::gains().lambda * setup::gains().gamma_u)[(0, 0)],
         (setup::h() * setup::gains().lambda * setup::gains().upsilon_u)[(0, 0)],
@@ -344,26 +328,7 @@ pub(super) fn simulate(args: &Args, c: &Common) -> Result<super::Summary, CliErr
             );
         },
     );
-    let written = rec.finish();
-    if let Err(e) = result {
-        if let Some(path) = &c.plot {
-            let _ = std::fs::remove_file(path);
-        }
-        let kept = match (&c.csv, &written) {
-            (Some(p), Ok(())) => format!(" ({} holds the samples up to then)", p.display()),
-            _ => String::new(),
-        };
-        return Err(CliError(format!("simulation failed: {e}{kept}")));
-    }
-    written.map_err(|e| {
-        CliError(format!(
-            "cannot write {}: {e}",
-            c.csv
-                .as_deref()
-                .map(|p| p.display().to_string())
-                .unwrap_or_default()
-        ))
-    })?;
+    super::finish(c, result, rec.finish())?;
     if let Some((t, e)) = along_error {
         return Err(CliError(format!(
             "the conditions of Roy & Baldi could not be evaluated at t = {t}: {e}"
