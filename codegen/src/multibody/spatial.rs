@@ -366,8 +366,14 @@ impl SpatialTree {
         let mut force: Vec<Sv> = (0..n)
             .map(|i| Self::body_force(g, &self.inertia[i], &motion[i]))
             .collect();
-        let mut tau = vec![g.zero(); n];
-        for i in (0..n).rev() {
+        self.joint_forces(g, &mut force)
+    }
+
+    /// The backward pass of Newton–Euler: from the net body forces, leaves first, each
+    /// body's force projected on its joint axis and carried to its parent.
+    fn joint_forces(&self, g: &mut Graph, force: &mut [Sv]) -> Vec<NodeId> {
+        let mut tau = vec![g.zero(); force.len()];
+        for i in (0..force.len()).rev() {
             tau[i] = force[i].joint_dot(g, &self.axis[i], self.prismatic[i]);
             if let Some(p) = self.parent[i] {
                 let fp = self.pose[i].force_to_parent(g, &force[i]);
@@ -396,15 +402,7 @@ impl SpatialTree {
                 ia.add(g, &vxiv)
             })
             .collect();
-        let mut tau = vec![g.zero(); n];
-        for i in (0..n).rev() {
-            tau[i] = force[i].joint_dot(g, &self.axis[i], self.prismatic[i]);
-            if let Some(p) = self.parent[i] {
-                let fp = self.pose[i].force_to_parent(g, &force[i]);
-                force[p] = force[p].add(g, &fp);
-            }
-        }
-        tau
+        self.joint_forces(g, &mut force)
     }
 
     /// The columns of C(q, q̇) by composite quantities, in O(n²) work.
