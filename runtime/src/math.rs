@@ -14,6 +14,13 @@ pub fn cos(x: f64) -> f64 {
     libm::cos(x)
 }
 
+/// Sine and cosine with one argument reduction: bit for bit `(sin(x), cos(x))`, at about
+/// the cost of one of them.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
+
 /// Square root (NaN for negative input).
 #[inline]
 pub fn sqrt(x: f64) -> f64 {

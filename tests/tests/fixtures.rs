@@ -120,11 +120,16 @@ fn emitted_text_covers_every_feature() {
     has("slider1", "pub const N: usize = 1;");
     has("slider1", "fn mass_matrix(&self, _q: &SVector<f64, N>)");
     has("pendulum_mgl98", "pub const N: usize = 1;");
-    // Functions and powers.
+    // Functions and powers; a sine and a cosine of one angle are one `sin_cos`, in either
+    // order of scheduling, and a lone sine or cosine stays a call of its own.
     has(
         "exotic",
-        "use ::eldyn_runtime::math::{sin, cos, sqrt, signum0};",
+        "use ::eldyn_runtime::math::{sin, cos, sqrt, signum0, sin_cos};",
     );
+    has("exotic", "let (t1, t2) = sin_cos(t0);");
+    has("exotic", "let (t11, t5) = sin_cos(t1_);");
+    has("exotic", "let t1 = sin(t1_);");
+    has("exotic", "let t0 = cos(t1_);");
     // Linear parameterization: trees with friction columns, Lagrangian, explicit form with
     // a non-symmetric M, none without parameters.
     has(

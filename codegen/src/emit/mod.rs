@@ -103,6 +103,7 @@ struct Body {
     uses_sin: bool,
     uses_cos: bool,
     uses_sqrt: bool,
+    uses_sin_cos: bool,
     ops: usize,
 }
 
@@ -123,9 +124,51 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             }
         })
     };
+    // A sine and a cosine of the same operand are one `sin_cos` call (one argument
+    // reduction), emitted where the first of the two is scheduled.
+    let mut partner: Vec<Option<usize>> = vec![None; sched.ops.len()];
+    {
+        let mut sines = Vec::new();
+        let mut cosines = Vec::new();
+        for (i, op) in sched.ops.iter().enumerate() {
+            match op {
+                Op::Sin(o) => sines.push((i, *o)),
+                Op::Cos(o) => cosines.push((i, *o)),
+                _ => {}
+            }
+        }
+        for &(i, a) in &sines {
+            if let Some(&(j, _)) = cosines.iter().find(|(_, b)| *b == a) {
+                partner[i] = Some(j);
+                partner[j] = Some(i);
+            }
+        }
+    }
+    let mut uses_sin_cos = false;
     let mut stmts = TokenStream::new();
     let mut tail = None;
     for (i, op) in sched.ops.iter().enumerate() {
+        if let (Some(j), Op::Sin(o) | Op::Cos(o)) = (partner[i], op) {
+            let t = format_ident!("t{}", i);
+            if j < i {
+                // Defined with its partner.
+                if i + 1 == sched.ops.len() && sched.outputs == [Operand::Temp(i)] {
+                    tail = Some(quote!(#t));
+                    break;
+                }
+                continue;
+            }
+            uses_sin_cos = true;
+            let x = operand(o, &mut uses)?;
+            let u = format_ident!("t{}", j);
+            let pair = if matches!(op, Op::Sin(_)) {
+                quote!((#t, #u))
+            } else {
+                quote!((#u, #t))
+            };
+            stmts.extend(quote!(let #pair = sin_cos(#x);));
+            continue;
+        }
         let rhs = match op {
             Op::Sum { constant, terms } => {
                 let mut parts: Vec<chain::Term> = Vec::with_capacity(terms.len() + 1);
@@ -199,6 +242,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             uses_sin,
             uses_cos,
             uses_sqrt,
+            uses_sin_cos,
             ops: sched.ops.len(),
         });
     }
@@ -214,6 +258,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
         uses_sin,
         uses_cos,
         uses_sqrt,
+        uses_sin_cos,
         ops: sched.ops.len(),
     })
 }
@@ -396,12 +441,13 @@ fn emit_with(
     }
 
     let mut fns = TokenStream::new();
-    let mut math = (false, false, false, false);
+    let mut math = (false, false, false, false, false);
     let mut ops: Operations = Vec::new();
     let mut track = |name: &'static str, b: &Body| {
         math.0 |= b.uses_sin;
         math.1 |= b.uses_cos;
         math.2 |= b.uses_sqrt;
+        math.4 |= b.uses_sin_cos;
         ops.push((name, b.ops));
     };
     let src = &model.source;
@@ -637,6 +683,9 @@ fn emit_with(
     }
     if math.3 {
         math_fns.push(quote!(signum0));
+    }
+    if math.4 {
+        math_fns.push(quote!(sin_cos));
     }
     let math_use = if math_fns.is_empty() {
         TokenStream::new()
