@@ -166,9 +166,9 @@ fn trigonometric_forms_contain_the_values_and_are_narrow_over_full_periods() {
                     let wf: f64 = out.iter().map(|x| x.hi - x.lo).sum();
                     let wi: f64 = out_ia.iter().map(|x| x.hi - x.lo).sum();
                     println!("{name} {what}: full-period width {wf:.3} vs intervals {wi:.3}");
-                    // Measured: Panda M 52 vs 1085, g 240 vs 447; PUMA M 11 vs 127,
-                    // g 118 vs 149; UR5 M 17 vs 169.
-                    let ratio = if what == "M" { 0.2 } else { 0.9 };
+                    // Measured with M from composite inertias: Panda M 52 vs 179,
+                    // g 240 vs 447; PUMA M 11 vs 23, g 118 vs 149; UR5 M 17 vs 33.
+                    let ratio = if what == "M" { 0.6 } else { 0.9 };
                     assert!(wf < ratio * wi, "{name} {what}: {wf} vs {wi}");
                 }
                 let mut p = base.clone();

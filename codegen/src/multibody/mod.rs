@@ -2,7 +2,7 @@
 //! symbolic transforms.
 //!
 //! Each body's pose in its parent's frame is one symbolic transform, shared by every pass.
-//! M(q) is assembled column by column from passes with unit accelerations, C(q, q̇) in
+//! M(q) comes from composite inertias (the composite-rigid-body algorithm), C(q, q̇) in
 //! O(n²) work from composite inertias and composite velocity-product terms projected on the
 //! Jacobian columns, the fused τ(q, q̇, v, a) and the ordinary inverse dynamics from one
 //! pass each (see [`spatial`]), U(q) = −Σᵢ mᵢ gᵀ cᵢ(q) from the bodies' centres of mass, and the
@@ -313,17 +313,11 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
             })
             .collect(),
     };
-    // M column by column: τ(q, 0, 0, e_j) without gravity.
-    let zeros = vec![g.zero(); n];
-    let mut columns = Vec::with_capacity(n);
-    for j in 0..n {
-        let mut e = zeros.clone();
-        e[j] = g.one();
-        columns.push(spatial.rnea(g, &zeros, &zeros, &e, false));
-    }
-    for (b, column) in columns.iter().enumerate() {
-        for (a, &entry) in column.iter().enumerate().take(b + 1) {
-            model.set_mass(a, b, entry);
+    // M by composite inertias.
+    let mass = spatial.mass_matrix(g);
+    for b in 0..n {
+        for a in 0..=b {
+            model.set_mass(a, b, mass[a * n + b]);
         }
     }
     model.tree = Some(std::sync::Arc::new(spatial));

@@ -405,6 +405,37 @@ impl SpatialTree {
         self.joint_forces(g, &mut force)
     }
 
+    /// M(q) by the composite-rigid-body algorithm: with Iᶜ_j the inertia of the subtree of
+    /// body j in its own frame, M_jj = S_jᵀ Iᶜ_j S_j, and M_ij = S_iᵀ F for every ancestor i
+    /// of j, with the force F = Iᶜ_j S_j carried to body i's frame. Entries of coordinates
+    /// on different branches are zero. Returns the entries row-major.
+    pub fn mass_matrix(&self, g: &mut Graph) -> Vec<NodeId> {
+        let n = self.parent.len();
+        let one = g.one();
+        let mut comp: Vec<SpatialInertia> = self.inertia.clone();
+        for i in (0..n).rev() {
+            if let Some(p) = self.parent[i] {
+                let ip = comp[i].in_parent(g, &self.pose[i]);
+                comp[p] = comp[p].plus(g, &ip);
+            }
+        }
+        let mut m = vec![g.zero(); n * n];
+        for j in 0..n {
+            let s = Sv::joint(g, &self.axis[j], self.prismatic[j], one);
+            let mut f = comp[j].apply(g, &s);
+            m[j * n + j] = f.joint_dot(g, &self.axis[j], self.prismatic[j]);
+            let mut i = j;
+            while let Some(p) = self.parent[i] {
+                f = self.pose[i].force_to_parent(g, &f);
+                i = p;
+                let e = f.joint_dot(g, &self.axis[i], self.prismatic[i]);
+                m[i * n + j] = e;
+                m[j * n + i] = e;
+            }
+        }
+        m
+    }
+
     /// The columns of C(q, q̇) by composite quantities, in O(n²) work.
     ///
     /// With s_ia = ⁱX_a S_a (column a of body i's Jacobian, in body i's frame) and
