@@ -2,15 +2,16 @@
 
 use nalgebra::SVector;
 
-use crate::cholesky::Cholesky;
+use crate::ldlt::Ldlt;
 use crate::error::{all_finite, check_input, DynamicsError};
 use crate::lu::Lu;
 use crate::model::Model;
 
 /// Joint accelerations of `model` at state (`q`, `qd`) under torque `tau`.
 ///
-/// The bias C(q, q̇) q̇ + g(q) + f(q̇) is one call of [`Model::bias`], and M(q) is factorised with [`Cholesky`], or with [`Lu`] for
-/// models whose M is not symmetric ([`Model::SYMMETRIC_MASS`]).
+/// M(q) and the bias C(q, q̇) q̇ + g(q) + f(q̇) are one call of [`Model::mass_and_bias`], and
+/// M(q) is factorised with [`Ldlt`], or with [`Lu`] for models whose M is not symmetric
+/// ([`Model::SYMMETRIC_MASS`]).
 ///
 /// Errors: [`DynamicsError::NonFiniteInput`] naming `"q"`, `"qd"` or `"tau"`;
 /// [`DynamicsError::NotPositiveDefinite`] when M(q) is not positive definite;
@@ -25,13 +26,12 @@ pub fn forward_dynamics<M: Model<N>, const N: usize>(
     check_input(q, "q")?;
     check_input(qd, "qd")?;
     check_input(tau, "tau")?;
-    let bias = model.bias(q, qd);
+    let (m, bias) = model.mass_and_bias(q, qd);
     if !all_finite(&bias) {
         return Err(DynamicsError::NonFiniteOutput { what: "bias" });
     }
-    let m = model.mass_matrix(q);
     let qdd = if M::SYMMETRIC_MASS {
-        Cholesky::new(&m)?.solve(&(tau - bias))
+        Ldlt::new(&m)?.solve(&(tau - bias))
     } else {
         Lu::new(&m)?.solve(&(tau - bias))
     };

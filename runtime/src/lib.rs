@@ -3,8 +3,8 @@
 //! The `no_std`, allocation-free half of eldyn. Generated robot modules implement
 //! [`Model`]; this crate turns such a model into motion:
 //!
-//! - forward dynamics through a fixed-size Cholesky factorisation ([`forward_dynamics`],
-//!   [`Cholesky`]);
+//! - forward dynamics through a fixed-size LDLᵀ factorisation ([`forward_dynamics`],
+//!   [`Ldlt`]; [`Cholesky`] for other symmetric positive definite matrices);
 //! - fixed-step RK4 integration of the open-loop plant ([`integrate`]: [`rk4_step`],
 //!   [`integrate::simulate`]);
 //! - an object-safe handle ([`DynModel`], [`Erased`]) for tools that pick a model by name
@@ -76,6 +76,7 @@ pub mod dynamics;
 pub mod erased;
 pub mod error;
 pub mod integrate;
+pub mod ldlt;
 pub mod linalg;
 pub mod linear;
 pub mod lu;
@@ -93,6 +94,7 @@ pub use dynamics::forward_dynamics;
 pub use erased::{DynLinear, DynModel, Erased, ErasedLinear};
 pub use error::DynamicsError;
 pub use integrate::{rk4_step, OdeState, State};
+pub use ldlt::Ldlt;
 pub use linear::{LinearModel, Parameter, Parametric};
 pub use lu::Lu;
 pub use model::{Coordinate, CoordinateKind, Model};

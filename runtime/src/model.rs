@@ -110,6 +110,16 @@ pub trait Model<const N: usize> {
         self.inverse_dynamics(q, qd, &SVector::zeros())
     }
 
+    /// M(q) and the bias [`Model::bias`] together, as forward dynamics needs them (generated
+    /// tree models evaluate both in one pass that shares the kinematics).
+    fn mass_and_bias(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        (self.mass_matrix(q), self.bias(q, qd))
+    }
+
     /// Kinetic energy ½ q̇ᵀ M(q) q̇.
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64;
 
@@ -159,6 +169,13 @@ impl<M: Model<N> + ?Sized, const N: usize> Model<N> for &M {
     }
     fn bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
         (**self).bias(q, qd)
+    }
+    fn mass_and_bias(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        (**self).mass_and_bias(q, qd)
     }
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
         (**self).kinetic_energy(q, qd)

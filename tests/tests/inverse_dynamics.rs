@@ -1,6 +1,6 @@
 //! The ordinary Newton–Euler inverse dynamics and bias that tree models generate beside
-//! the fused Christoffel τ: the same numbers, for every bundled model and tree fixture, and
-//! forward dynamics through them inverts them.
+//! the fused Christoffel τ: the same numbers, for every bundled model and tree fixture (and
+//! M with the bias from one pass), and forward dynamics through them inverts them.
 
 use eldyn_runtime::nalgebra::SVector;
 use eldyn_runtime::{forward_dynamics, Model};
@@ -48,6 +48,10 @@ fn check<M: Model<N>, const N: usize>(model: M) -> usize {
             &model.inverse_dynamics(&q, &qd, &zero),
             1e-11,
         );
+        // One pass for both: M bit for bit (the same expressions), the bias as above.
+        let (m, bias2) = model.mass_and_bias(&q, &qd);
+        assert_eq!(m, model.mass_matrix(&q), "{}: M of mass_and_bias", M::NAME);
+        assert_close("bias of mass_and_bias", M::NAME, &bias2, &bias, 1e-13);
         if (bias - model.gravity(&q)).norm() > 1e-6 {
             moving += 1;
         }

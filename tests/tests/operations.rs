@@ -8,12 +8,13 @@ const PINNED: [(&str, &[(&str, usize)]); 3] = [
     (
         "panda",
         &[
-            ("mass_matrix", 1185),
+            ("mass_matrix", 449),
             ("coriolis", 1494),
             ("gravity", 209),
             ("tau", 1315),
+            ("mass_and_bias", 1090),
             ("inverse_dynamics", 753),
-            ("kinetic_energy", 1214),
+            ("kinetic_energy", 478),
             ("potential_energy", 67),
             ("phi", 1411),
             ("regressor", 1174),
@@ -23,12 +24,13 @@ const PINNED: [(&str, &[(&str, usize)]); 3] = [
     (
         "ur5",
         &[
-            ("mass_matrix", 524),
+            ("mass_matrix", 228),
             ("coriolis", 780),
             ("gravity", 66),
             ("tau", 866),
+            ("mass_and_bias", 652),
             ("inverse_dynamics", 488),
-            ("kinetic_energy", 545),
+            ("kinetic_energy", 248),
             ("potential_energy", 39),
             ("phi", 853),
             ("regressor", 666),
@@ -38,12 +40,13 @@ const PINNED: [(&str, &[(&str, usize)]); 3] = [
     (
         "puma560",
         &[
-            ("mass_matrix", 468),
+            ("mass_matrix", 218),
             ("coriolis", 762),
             ("gravity", 49),
             ("tau", 818),
+            ("mass_and_bias", 623),
             ("inverse_dynamics", 455),
-            ("kinetic_energy", 488),
+            ("kinetic_energy", 236),
             ("potential_energy", 32),
             ("phi", 942),
             ("regressor", 752),
@@ -86,17 +89,22 @@ fn operation_counts_of_the_bundled_arms_stay_within_five_percent() {
 }
 
 #[test]
-fn the_coriolis_matrix_costs_at_most_1_6_mass_matrices_and_inverse_dynamics_less_than_tau() {
-    for module in ["panda", "ur5", "gripper_arm"] {
-        let (m, c) = (count(module, "mass_matrix"), count(module, "coriolis"));
+fn the_coriolis_matrix_costs_at_most_2_1_inverse_dynamics_and_inverse_dynamics_less_than_tau() {
+    // C by composite quantities against the ordinary Newton–Euler pass (Pinocchio's
+    // computeCoriolisMatrix costs about 2.1 of its rnea on the Panda).
+    for module in ["panda", "ur5", "puma560", "gripper_arm"] {
+        let (id, c) = (count(module, "inverse_dynamics"), count(module, "coriolis"));
         assert!(
-            c as f64 <= 1.6 * m as f64,
-            "{module}: C {c} operations, M {m}"
+            c as f64 <= 2.1 * id as f64,
+            "{module}: C {c} operations, inverse dynamics {id}"
         );
     }
     for module in ["panda", "ur5", "puma560", "gripper_arm", "pelican_urdf"] {
         let (id, tau) = (count(module, "inverse_dynamics"), count(module, "tau"));
         assert!(id < tau, "{module}: inverse dynamics {id}, τ {tau}");
+        // One pass for M and the bias costs less than the two functions apart.
+        let (m, mb) = (count(module, "mass_matrix"), count(module, "mass_and_bias"));
+        assert!(mb < m + id, "{module}: M and bias {mb}, M {m} + inverse dynamics {id}");
     }
 }
 

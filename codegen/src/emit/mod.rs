@@ -582,6 +582,35 @@ fn emit_with(
             fn inverse_dynamics(&self, #q: &SVector<f64, N>, #qd: &SVector<f64, N>, #a: &SVector<f64, N>) -> SVector<f64, N> { #lets #stmts #out #plus_friction }
         });
     }
+    // M(q) and the bias of forward dynamics from one schedule, sharing the kinematics.
+    if let Some(bias) = &d.bias {
+        let mut outputs = model.mass.clone();
+        outputs.extend_from_slice(bias);
+        let b = body(graph, &names, &outputs, "M(q) and the bias")?;
+        track("mass_and_bias", &b);
+        let (lets, args) = bindings(graph, &names, &b);
+        let q = arg_name(&args, "q");
+        let qd = if any_friction {
+            quote!(qd)
+        } else {
+            let id = arg_name(&args, "qd");
+            quote!(#id)
+        };
+        let stmts = &b.stmts;
+        let m = matrix(&b.outputs[..n * n], n);
+        let v = vector(&b.outputs[n * n..]);
+        let doc = format!(
+            " M(q) and the bias C(q, q̇) q̇ + g(q) + f(q̇) of forward dynamics in one pass (the ordinary Newton–Euler pass at q̈ = 0); {} operations.",
+            b.ops
+        );
+        // Not inlined: forward dynamics measured slower with this much straight-line code
+        // inlined into it.
+        fns.extend(quote! {
+            #[doc = #doc]
+            #[inline(never)]
+            fn mass_and_bias(&self, #q: &SVector<f64, N>, #qd: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) { #lets #stmts (#m, #v #plus_friction) }
+        });
+    }
     // Friction.
     {
         let mut entries = Vec::new();

@@ -26,6 +26,9 @@ pub struct Dynamics {
     /// For tree models, the ordinary Newton–Euler inverse dynamics
     /// M(q) a + C(q, q̇) q̇ + g(q) (the fused τ with v = q̇, in fewer operations).
     pub inverse: Option<Vec<NodeId>>,
+    /// For tree models, the bias C(q, q̇) q̇ + g(q) of forward dynamics: the ordinary
+    /// Newton–Euler pass at a = 0.
+    pub bias: Option<Vec<NodeId>>,
     /// Kinetic energy ½ q̇ᵀ M(q) q̇.
     pub kinetic: NodeId,
     /// The linear parameterization in the base parameters of [`Model::unknown`], or why
@@ -154,12 +157,16 @@ impl Model {
                 tau
             }
         };
-        let inverse = match &tree {
+        let (inverse, bias) = match &tree {
             Some(tree) if self.explicit_coriolis.is_none() => {
                 let an: Vec<NodeId> = a.iter().map(|&x| g.var_node(x)).collect();
-                Some(tree.rnea_ordinary(g, &qd_nodes, &an))
+                let zeros = vec![g.zero(); n];
+                (
+                    Some(tree.rnea_ordinary(g, &qd_nodes, &an)),
+                    Some(tree.rnea_ordinary(g, &qd_nodes, &zeros)),
+                )
             }
-            _ => None,
+            _ => (None, None),
         };
         let mut ke_terms = Vec::with_capacity(n * n);
         for i in 0..n {
@@ -188,6 +195,7 @@ impl Model {
             a,
             tau,
             inverse,
+            bias,
             kinetic,
             linear: Err(String::new()),
         };
