@@ -599,3 +599,13 @@ fn bounds_of_explicit_form_models() {
         "{err}"
     );
 }
+
+#[test]
+fn help_after_a_command_prints_the_usage() {
+    for cmd in ["bench", "bounds", "simulate", "check"] {
+        let out = eldyn(&[cmd, "--help"]);
+        assert!(out.status.success(), "{cmd} --help: {out:?}");
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(text.contains("eldyn bench"), "{cmd} --help: {text}");
+    }
+}

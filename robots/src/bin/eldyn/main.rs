@@ -114,6 +114,11 @@ fn run(argv: Vec<String>) -> Result<(), CliError> {
         return Ok(());
     };
     let rest: Vec<String> = it.collect();
+    // `eldyn <command> --help` shows the usage of every command.
+    if rest.iter().any(|a| a == "--help" || a == "-h") {
+        print!("{USAGE}");
+        return Ok(());
+    }
     match cmd.as_str() {
         "-h" | "--help" | "help" => {
             print!("{USAGE}");
