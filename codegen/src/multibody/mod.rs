@@ -10,8 +10,9 @@
 //!
 //! Inertial parameters (mass, centre of mass, inertia tensor entries that are not zero) are
 //! named graph parameters, so they stay symbolic until emission; kinematic numbers (joint
-//! origins and axes) are folded as constants, with round-off of exact rotations (entries
-//! within 1e-15 of 0 or ±1) snapped so that zero terms vanish from the graph.
+//! origins and axes) are folded as constants, with round-off of exact rotations snapped so
+//! that zero terms vanish from the graph (entries of origin rotations within 1e-10 of 0 or
+//! ±1, of translations and axes within 1e-15).
 
 mod regressor;
 pub mod spatial;
@@ -128,12 +129,27 @@ fn axis_rotation(g: &mut Graph, axis: &Vec3, q: NodeId) -> M3 {
     ]
 }
 
+/// An entry of a joint origin's rotation, snapped to 0 or ±1 within 1e-10. Descriptions
+/// write π/2 and π with a dozen digits (1.57079632679, 3.14159265359), which leaves entries
+/// of 5e-12 where the intended rotation has 0; snapped, those terms vanish from the graph
+/// instead of making every product with the rotation dense. The change to the kinematics is
+/// below 1e-10 in every entry, far under the precision of the description's numbers.
+fn snap_rotation(x: f64) -> f64 {
+    for exact in [0.0, 1.0, -1.0] {
+        if (x - exact).abs() < 1e-10 {
+            return exact;
+        }
+    }
+    x
+}
+
 /// `A · B` for numeric `A` and symbolic `B`.
 fn num_mat_mul(g: &mut Graph, a: &Mat3, b: &M3) -> M3 {
     let mut out = [[g.zero(); 3]; 3];
     for (i, row) in out.iter_mut().enumerate() {
         for (j, e) in row.iter_mut().enumerate() {
-            let terms: Vec<(NodeId, f64)> = (0..3).map(|k| (b[k][j], snap(a[i][k]))).collect();
+            let terms: Vec<(NodeId, f64)> =
+                (0..3).map(|k| (b[k][j], snap_rotation(a[i][k]))).collect();
             *e = g.sum_scaled(0.0, &terms);
         }
     }
