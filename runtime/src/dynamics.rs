@@ -2,8 +2,8 @@
 
 use nalgebra::SVector;
 
-use crate::ldlt::Ldlt;
 use crate::error::{all_finite, check_input, DynamicsError};
+use crate::ldlt::Ldlt;
 use crate::lu::Lu;
 use crate::model::Model;
 

@@ -24,7 +24,9 @@ fn factors_of_classic_3x3_are_exact() {
 fn agrees_with_cholesky_on_random_spd_matrices() {
     let mut state = 3u64;
     let mut next = move || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     };
     for _ in 0..200 {
@@ -34,7 +36,11 @@ fn agrees_with_cholesky_on_random_spd_matrices() {
         let f = Ldlt::new(&a).unwrap();
         let c = Cholesky::new(&a).unwrap();
         let l = f.l() * SMatrix::<f64, 7, 7>::from_diagonal(&f.d().map(f64::sqrt));
-        assert!((l - c.l()).norm() <= 1e-12 * c.l().norm(), "{l} vs {}", c.l());
+        assert!(
+            (l - c.l()).norm() <= 1e-12 * c.l().norm(),
+            "{l} vs {}",
+            c.l()
+        );
         let (x, xc) = (f.solve(&rhs), c.solve(&rhs));
         assert!((x - xc).norm() <= 1e-10 * (1.0 + xc.norm()), "{x} vs {xc}");
         assert!((a * x - rhs).norm() <= 1e-10 * (1.0 + rhs.norm()));

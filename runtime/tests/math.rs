@@ -63,7 +63,16 @@ fn sin_cos_is_bitwise_sin_and_cos_at_joint_angles_and_edges() {
             }
         }
     }
-    for x in [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, f64::MIN_POSITIVE, 5e-324, f64::MAX] {
+    for x in [
+        0.0,
+        -0.0,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        f64::MIN_POSITIVE,
+        5e-324,
+        f64::MAX,
+    ] {
         same(x).unwrap();
     }
 }

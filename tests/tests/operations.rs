@@ -104,7 +104,10 @@ fn the_coriolis_matrix_costs_at_most_2_1_inverse_dynamics_and_inverse_dynamics_l
         assert!(id < tau, "{module}: inverse dynamics {id}, τ {tau}");
         // One pass for M and the bias costs less than the two functions apart.
         let (m, mb) = (count(module, "mass_matrix"), count(module, "mass_and_bias"));
-        assert!(mb < m + id, "{module}: M and bias {mb}, M {m} + inverse dynamics {id}");
+        assert!(
+            mb < m + id,
+            "{module}: M and bias {mb}, M {m} + inverse dynamics {id}"
+        );
     }
 }
 
