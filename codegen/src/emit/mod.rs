@@ -558,17 +558,21 @@ fn emit_with(
     } else {
         TokenStream::new()
     };
+    // q̇ is read by the friction term even where the body does not read it.
+    let qd_arg = |args: &[&str]| {
+        if any_friction {
+            quote!(qd)
+        } else {
+            let id = arg_name(args, "qd");
+            quote!(#id)
+        }
+    };
     if let Some(inverse) = &d.inverse {
         let b = body(graph, &names, inverse, "the inverse dynamics")?;
         track("inverse_dynamics", &b);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
-        let qd = if any_friction {
-            quote!(qd)
-        } else {
-            let id = arg_name(&args, "qd");
-            quote!(#id)
-        };
+        let qd = qd_arg(&args);
         let a = arg_name(&args, "a");
         let stmts = &b.stmts;
         let out = vector(&b.outputs);
@@ -590,12 +594,7 @@ fn emit_with(
         track("mass_and_bias", &b);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
-        let qd = if any_friction {
-            quote!(qd)
-        } else {
-            let id = arg_name(&args, "qd");
-            quote!(#id)
-        };
+        let qd = qd_arg(&args);
         let stmts = &b.stmts;
         let m = matrix(&b.outputs[..n * n], n);
         let v = vector(&b.outputs[n * n..]);
