@@ -12,7 +12,7 @@
 //! named graph parameters, so they stay symbolic until emission; kinematic numbers (joint
 //! origins and axes) are folded as constants, with round-off of exact rotations snapped so
 //! that zero terms vanish from the graph (entries of origin rotations within 1e-10 of 0 or
-//! ±1, of translations and axes within 1e-15).
+//! ±1 where the result is still a rotation, of translations and axes within 1e-15).
 
 mod regressor;
 pub mod spatial;
@@ -129,18 +129,35 @@ fn axis_rotation(g: &mut Graph, axis: &Vec3, q: NodeId) -> M3 {
     ]
 }
 
-/// An entry of a joint origin's rotation, snapped to 0 or ±1 within 1e-10. Descriptions
-/// write π/2 and π with a dozen digits (1.57079632679, 3.14159265359), which leaves entries
-/// of 5e-12 where the intended rotation has 0; snapped, those terms vanish from the graph
-/// instead of making every product with the rotation dense. The change to the kinematics is
-/// below 1e-10 in every entry, far under the precision of the description's numbers.
-fn snap_rotation(x: f64) -> f64 {
-    for exact in [0.0, 1.0, -1.0] {
-        if (x - exact).abs() < 1e-10 {
-            return exact;
+/// A joint origin's rotation with entries within 1e-10 of 0 or ±1 snapped, when the snapped
+/// matrix is still a rotation (orthonormal to 1e-13); otherwise the rotation as given.
+/// Descriptions write π/2 and π with a dozen digits (1.57079632679, 3.14159265359), which
+/// leaves entries of 5e-12 where the intended rotation has 0; snapped, those terms vanish
+/// from the graph instead of making every product with the rotation dense. The change is
+/// below 1e-10 in every entry, far under the precision of the description's numbers, and the
+/// orthonormality check keeps small entries that are real (products of two rounded right
+/// angles, 1e-11, inside a rotation that is not a right-angle one).
+fn snap_rotation(r: &Mat3) -> Mat3 {
+    let mut out = *r;
+    for row in out.iter_mut() {
+        for x in row.iter_mut() {
+            for exact in [0.0, 1.0, -1.0] {
+                if (*x - exact).abs() < 1e-10 {
+                    *x = exact;
+                }
+            }
         }
     }
-    x
+    for i in 0..3 {
+        for j in 0..3 {
+            let dot: f64 = (0..3).map(|k| out[i][k] * out[j][k]).sum();
+            let want = if i == j { 1.0 } else { 0.0 };
+            if (dot - want).abs() > 1e-13 {
+                return *r;
+            }
+        }
+    }
+    out
 }
 
 /// `A · B` for numeric `A` and symbolic `B`.
@@ -148,8 +165,7 @@ fn num_mat_mul(g: &mut Graph, a: &Mat3, b: &M3) -> M3 {
     let mut out = [[g.zero(); 3]; 3];
     for (i, row) in out.iter_mut().enumerate() {
         for (j, e) in row.iter_mut().enumerate() {
-            let terms: Vec<(NodeId, f64)> =
-                (0..3).map(|k| (b[k][j], snap_rotation(a[i][k]))).collect();
+            let terms: Vec<(NodeId, f64)> = (0..3).map(|k| (b[k][j], snap(a[i][k]))).collect();
             *e = g.sum_scaled(0.0, &terms);
         }
     }
@@ -228,12 +244,13 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     let mut inertias = Vec::with_capacity(n);
     for (i, body) in tree.bodies.iter().enumerate() {
         let origin = &body.joint.origin;
+        let rotation = snap_rotation(&origin.rotation);
         let axis = body.joint.axis.map(snap);
         let t0 = num_vec(g, &origin.translation);
         let pose = if body.joint.kind.is_rotational() {
             let rq = axis_rotation(g, &axis, q[i]);
             Pose {
-                r: num_mat_mul(g, &origin.rotation, &rq),
+                r: num_mat_mul(g, &rotation, &rq),
                 p: t0,
             }
         } else {
@@ -244,7 +261,7 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
                     [g.zero(), g.one(), g.zero()],
                     [g.zero(), g.zero(), g.one()],
                 ];
-                num_mat_mul(g, &origin.rotation, &id)
+                num_mat_mul(g, &rotation, &id)
             };
             let ra = mat_vec(g, &r0, &a);
             let d = [g.mul(ra[0], q[i]), g.mul(ra[1], q[i]), g.mul(ra[2], q[i])];
