@@ -3,15 +3,13 @@
 use nalgebra::SVector;
 
 use crate::error::{all_finite, check_input, DynamicsError};
-use crate::ldlt::Ldlt;
-use crate::lu::Lu;
 use crate::model::Model;
 
 /// Joint accelerations of `model` at state (`q`, `qd`) under torque `tau`.
 ///
 /// M(q) and the bias C(q, q̇) q̇ + g(q) + f(q̇) are one call of [`Model::mass_and_bias`], and
-/// M(q) is factorised with [`Ldlt`], or with [`Lu`] for models whose M is not symmetric
-/// ([`Model::SYMMETRIC_MASS`]).
+/// [`Model::solve_mass`] solves M(q) q̈ = τ − bias: by LDLᵀ ([`crate::Ldlt`]), or by LU
+/// ([`crate::Lu`]) for models whose M is not symmetric ([`Model::SYMMETRIC_MASS`]).
 ///
 /// Errors: [`DynamicsError::NonFiniteInput`] naming `"q"`, `"qd"` or `"tau"`;
 /// [`DynamicsError::NotPositiveDefinite`] when M(q) is not positive definite;
@@ -30,11 +28,7 @@ pub fn forward_dynamics<M: Model<N>, const N: usize>(
     if !all_finite(&bias) {
         return Err(DynamicsError::NonFiniteOutput { what: "bias" });
     }
-    let qdd = if M::SYMMETRIC_MASS {
-        Ldlt::new(&m)?.solve(&(tau - bias))
-    } else {
-        Lu::new(&m)?.solve(&(tau - bias))
-    };
+    let qdd = model.solve_mass(&m, &(tau - bias))?;
     if all_finite(&qdd) {
         Ok(qdd)
     } else {

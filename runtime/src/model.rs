@@ -120,6 +120,32 @@ pub trait Model<const N: usize> {
         (self.mass_matrix(q), self.bias(q, qd))
     }
 
+    /// Solves M x = b for x, `m` being this model's M(q) at some q.
+    ///
+    /// The provided implementation factorises `m` with [`Ldlt`](crate::Ldlt), or with
+    /// [`Lu`](crate::Lu) when [`Model::SYMMETRIC_MASS`] is false. Generated models with a
+    /// symmetric M override it with straight-line code for M = Lᵀ D L, pivots from the last
+    /// coordinate to the first (the leaves of a tree first, Featherstone's LTDL), which
+    /// skips the entries of M and L that are zero for every q (branches of a tree do not
+    /// couple). Its results are those of [`Ldlt`](crate::Ldlt) on M with rows and columns
+    /// reversed, bit for bit; a matrix with another sparsity pattern than M(q) is not solved
+    /// correctly.
+    ///
+    /// Errors: [`DynamicsError::NotPositiveDefinite`](crate::DynamicsError) with the
+    /// coordinate and value of the first pivot (in elimination order) that is ≤ 0 or not
+    /// finite; [`DynamicsError::Singular`](crate::DynamicsError) from LU.
+    fn solve_mass(
+        &self,
+        m: &SMatrix<f64, N, N>,
+        b: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, crate::DynamicsError> {
+        if Self::SYMMETRIC_MASS {
+            Ok(crate::Ldlt::new(m)?.solve(b))
+        } else {
+            Ok(crate::Lu::new(m)?.solve(b))
+        }
+    }
+
     /// Kinetic energy ½ q̇ᵀ M(q) q̇.
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64;
 
@@ -176,6 +202,13 @@ impl<M: Model<N> + ?Sized, const N: usize> Model<N> for &M {
         qd: &SVector<f64, N>,
     ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
         (**self).mass_and_bias(q, qd)
+    }
+    fn solve_mass(
+        &self,
+        m: &SMatrix<f64, N, N>,
+        b: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, crate::DynamicsError> {
+        (**self).solve_mass(m, b)
     }
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
         (**self).kinetic_energy(q, qd)

@@ -44,11 +44,16 @@ fn generation_is_deterministic_and_self_describing() {
                 env!("CARGO_PKG_VERSION")
             )
         );
-        // Formatted, straight-line code: no loops, no allocation, no panicking calls.
-        for line in a.lines().map(str::trim) {
+        // Formatted, straight-line code: no loops, no allocation, no panicking calls. The
+        // one branch is the pivot check of the M x = b solve, which returns an error.
+        let lines: Vec<&str> = a.lines().map(str::trim).collect();
+        for (k, line) in lines.iter().enumerate() {
+            let pivot_check = line.starts_with("if !(d")
+                && line.ends_with(" > 0.0) {")
+                && lines[k + 1].starts_with("return Err(DynamicsError::NotPositiveDefinite {");
             for banned in ["for ", "while ", "loop ", "if "] {
                 assert!(
-                    !line.starts_with(banned),
+                    !line.starts_with(banned) || (banned == "if " && pivot_check),
                     "{file}: generated code has a `{banned}` statement"
                 );
             }

@@ -4,6 +4,7 @@
 mod chain;
 pub mod names;
 mod regressor;
+mod solve;
 
 pub use chain::MAX_CHAIN;
 
@@ -443,6 +444,10 @@ fn emit_with(
     let mut fns = TokenStream::new();
     let mut math = (false, false, false, false, false);
     let mut ops: Operations = Vec::new();
+    let solve = model.symmetric_mass.then(|| {
+        let nz = solve::pattern(n, |i, j| graph.as_const(model.mass[i * n + j]) != Some(0.0));
+        solve::emit(n, &nz)
+    });
     let mut track = |name: &'static str, b: &Body| {
         math.0 |= b.uses_sin;
         math.1 |= b.uses_cos;
@@ -610,6 +615,11 @@ fn emit_with(
             fn mass_and_bias(&self, #q: &SVector<f64, N>, #qd: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) { #lets #stmts (#m, #v #plus_friction) }
         });
     }
+    // The LDLᵀ solve of forward dynamics, straight-line and skipping the structural zeros
+    // of M; explicit-form models with a non-symmetric M keep the runtime's LU.
+    if let Some(s) = &solve {
+        fns.extend(s.tokens.clone());
+    }
     // Friction.
     {
         let mut entries = Vec::new();
@@ -698,6 +708,14 @@ fn emit_with(
         math.3 |= r.uses_sign;
         (r.items, r.imp)
     };
+
+    if let Some(s) = &solve {
+        let at = ops
+            .iter()
+            .position(|(f, _)| *f == "mass_and_bias")
+            .map_or(ops.len(), |p| p + 1);
+        ops.insert(at, ("solve_mass", s.ops));
+    }
 
     let mut math_fns = Vec::new();
     if math.0 {
