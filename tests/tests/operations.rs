@@ -2,6 +2,10 @@
 //! generated code measured without timing anything, so a regression of the emitter (or of
 //! the Newton–Euler and composite formulations behind it) fails here on any machine.
 //! After an intended change, update the numbers (`eldyn generate <file>` prints them).
+//! The pins also fix which of its two projections the Coriolis matrix takes: forces carried
+//! up on the Panda (1397 operations against 1494 the other way), Jacobian columns carried
+//! down on the UR5 (780 against 836) and the PUMA 560 (762 against 831), so the identity and
+//! reference tests run both.
 
 /// (function, operations) of the Panda, the UR5 and the PUMA 560.
 const PINNED: [(&str, &[(&str, usize)]); 3] = [
@@ -9,7 +13,7 @@ const PINNED: [(&str, &[(&str, usize)]); 3] = [
         "panda",
         &[
             ("mass_matrix", 449),
-            ("coriolis", 1494),
+            ("coriolis", 1397),
             ("gravity", 209),
             ("tau", 1315),
             ("mass_and_bias", 1090),

@@ -10,7 +10,7 @@
 //! [`SpatialTree::coriolis_columns`] builds the whole matrix from subtree composites.
 
 use super::{add, cross, dot, mat_mul, mat_t_vec, mat_vec, M3, V3};
-use crate::expr::{Graph, NodeId};
+use crate::expr::{Graph, NodeId, Schedule};
 
 /// A spatial motion or force vector: angular (or moment) part, linear (or force) part.
 #[derive(Clone, Copy, Debug)]
@@ -451,14 +451,20 @@ impl SpatialTree {
     /// of the inertia and h = I V the momentum, so the composite is carried as two
     /// quantities that transform like an inertia and a force: Bᶜ S = ½[Dᶜ S + S ×* Hᶜ] and
     /// Bᶜᵀ S = ½[Dᶜ S − S ×* Hᶜ], Dᶜ and Hᶜ the subtree sums of İ and h.
+    ///
+    /// Each product s_iaᵀ f with a force f of body i can be formed in body i's frame, with the
+    /// Jacobian columns carried down, or in body a's frame, with the three forces carried up
+    /// (as in Echeandia and Wensing's algorithm), where s_a and ψ̇_a are sparse. Both are
+    /// built and the one with fewer operations is kept: which wins depends on the frames of
+    /// the description.
     pub fn coriolis_columns(&self, g: &mut Graph, qd: &[NodeId]) -> Vec<Vec<NodeId>> {
         let n = self.parent.len();
         let zero = Sv::zero(g);
         let one = g.one();
+        // Forward: velocities, each body's own axis S_i and its rate ψ̇_i = V_i × S_i, and
+        // the per-body terms of the composites.
         let mut vel: Vec<Sv> = Vec::with_capacity(n);
-        let mut axis: Vec<Sv> = Vec::with_capacity(n);
-        // Jacobian columns s_ia and ψ̇_ia for every ancestor a of i (and a = i).
-        let mut jac: Vec<Vec<(usize, Sv, Sv)>> = Vec::with_capacity(n);
+        let mut axis: Vec<(Sv, Sv)> = Vec::with_capacity(n);
         let mut comp_i: Vec<SpatialInertia> = Vec::with_capacity(n);
         let mut comp_d: Vec<SpatialInertia> = Vec::with_capacity(n);
         let mut comp_h: Vec<Sv> = Vec::with_capacity(n);
@@ -468,28 +474,19 @@ impl SpatialTree {
             let s = Sv::joint(g, &self.axis[i], self.prismatic[i], one);
             let sqd = Sv::joint(g, &self.axis[i], self.prismatic[i], qdi);
             let vi = pose.motion_to_body(g, &vp).add(g, &sqd);
-            let mut cols = Vec::new();
-            if let Some(p) = self.parent[i] {
-                for &(a, sa, pa) in &jac[p] {
-                    let s_ia = pose.motion_to_body(g, &sa);
-                    let p_ia = pose.motion_to_body(g, &pa);
-                    cols.push((a, s_ia, p_ia));
-                }
-            }
-            let psi = vi.cross_motion(g, &s);
-            cols.push((i, s, psi));
-            jac.push(cols);
+            axis.push((s, vi.cross_motion(g, &s)));
             let inr = self.inertia[i];
             comp_i.push(inr);
             comp_d.push(inr.rate(g, &vi));
             comp_h.push(inr.apply(g, &vi));
             vel.push(vi);
-            axis.push(s);
         }
-        let mut c = vec![vec![g.zero(); n]; n];
+        // Backward: the composites, leaves first, and the three forces of each body, each
+        // force also carried up to every ancestor a and projected there on S_a and ψ̇_a.
+        let mut up = vec![vec![g.zero(); n]; n];
+        let mut forces: Vec<[Sv; 3]> = vec![[zero; 3]; n];
         for i in (0..n).rev() {
-            let (ic, dc, hc, s) = (comp_i[i], comp_d[i], comp_h[i], axis[i]);
-            let &(_, _, psi) = jac[i].last().expect("the body's own column");
+            let (ic, dc, hc, (s, psi)) = (comp_i[i], comp_d[i], comp_h[i], axis[i]);
             let ds = dc.apply(g, &s);
             let sh = s.cross_force(g, &hc);
             let ipsi = ic.apply(g, &psi);
@@ -501,13 +498,21 @@ impl SpatialTree {
             let bs = half(g, &ds, &sh, 1.0);
             let f1 = ipsi.add(g, &bs);
             let f3 = half(g, &ds, &sh, -1.0);
-            for &(a, s_ia, p_ia) in &jac[i] {
-                c[a][i] = dot6(g, &s_ia, &f1);
-                if a != i {
-                    let x = dot6(g, &p_ia, &f2);
-                    let y = dot6(g, &s_ia, &f3);
-                    c[i][a] = g.add(x, y);
-                }
+            forces[i] = [f1, f2, f3];
+            up[i][i] = f1.joint_dot(g, &self.axis[i], self.prismatic[i]);
+            let [mut f1, mut f2, mut f3] = [f1, f2, f3];
+            let mut k = i;
+            while let Some(a) = self.parent[k] {
+                let pose = &self.pose[k];
+                f1 = pose.force_to_parent(g, &f1);
+                f2 = pose.force_to_parent(g, &f2);
+                f3 = pose.force_to_parent(g, &f3);
+                let (ax, pr) = (self.axis[a], self.prismatic[a]);
+                up[a][i] = f1.joint_dot(g, &ax, pr);
+                let x = dot6(g, &axis[a].1, &f2);
+                let y = f3.joint_dot(g, &ax, pr);
+                up[i][a] = g.add(x, y);
+                k = a;
             }
             if let Some(p) = self.parent[i] {
                 let pose = &self.pose[i];
@@ -519,6 +524,38 @@ impl SpatialTree {
                 comp_h[p] = comp_h[p].add(g, &hp);
             }
         }
+        // The same projections the other way round: the Jacobian columns s_ia and ψ̇_ia of
+        // every ancestor a carried down into body i and dotted with body i's forces there.
+        let mut down = vec![vec![g.zero(); n]; n];
+        let mut jac: Vec<Vec<(usize, Sv, Sv)>> = Vec::with_capacity(n);
+        for i in 0..n {
+            let pose = &self.pose[i];
+            let [f1, f2, f3] = forces[i];
+            let mut cols = Vec::new();
+            if let Some(p) = self.parent[i] {
+                for &(a, sa, pa) in &jac[p] {
+                    let s_ia = pose.motion_to_body(g, &sa);
+                    let p_ia = pose.motion_to_body(g, &pa);
+                    down[a][i] = dot6(g, &s_ia, &f1);
+                    let x = dot6(g, &p_ia, &f2);
+                    let y = dot6(g, &s_ia, &f3);
+                    down[i][a] = g.add(x, y);
+                    cols.push((a, s_ia, p_ia));
+                }
+            }
+            down[i][i] = up[i][i];
+            cols.push((i, axis[i].0, axis[i].1));
+            jac.push(cols);
+        }
+        // Which is cheaper depends on the frames: forces carried up are projected on the
+        // ancestor's axis alone, Jacobian columns carried down are sparse where axes are
+        // parallel. Keep the one with fewer operations (the other is never scheduled).
+        let cost = |g: &Graph, c: &[Vec<NodeId>]| Schedule::new(g, &c.concat()).ops.len();
+        let c = if cost(g, &up) <= cost(g, &down) {
+            up
+        } else {
+            down
+        };
         // Columns: c[row][column] above; return column-major.
         (0..n).map(|j| (0..n).map(|k| c[k][j]).collect()).collect()
     }
