@@ -34,6 +34,7 @@
 //! | math import of sin, cos and sqrt / of no function | `exotic.toml` / `chain4.toml` |
 //! | Christoffel matrices emitted (Lagrangian) / provided by the trait (trees) | `exotic.toml` / `xarm7_friction.urdf` |
 //! | sums and products longer than `MAX_CHAIN`, split into statements (numerator and denominator) | `chain4.toml` |
+//! | terms sharing a coefficient, `k * (a − b + …)`, in groups of at most `MAX_CHAIN` | `chain4.toml` (∂U/∂x2) |
 //! | `BOUNDS` with certified values / unbounded values and an infinite domain / no `BOUNDS` | `slider1.urdf`, `scara.dh.toml` / `exotic.toml` / `xarm7_friction.urdf`, `chain4.toml` |
 //! | parameter names colliding as constants (`N`, `n`), coordinates named like temporaries (`t1`, `a2`) | `exotic.toml` |
 //! | description text present / absent | `exotic.toml` / `chain4.toml` |
@@ -170,6 +171,28 @@ fn emitted_text_covers_every_feature() {
     assert!(continues_chain(text("chain4"), "+") || continues_chain(text("chain4"), "-"));
     assert!(continues_chain(text("chain4"), "*"));
     assert!(continues_chain(text("chain4"), "/"));
+    // Terms sharing a coefficient are multiplied once, in groups of at most MAX_CHAIN: the
+    // 70 terms ±0.25 x3^b, ±0.25 x4^c of ∂U/∂x2 as a group of 64, signs relative to its
+    // first term, and a second group of the rest.
+    let norm = text("chain4")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    let start = norm
+        .find("0.25 * (x3 - x4 ")
+        .expect("chain4: the coefficient 0.25 factored out");
+    let group = &norm[start + 8..];
+    let group = &group[..group.find(')').unwrap()];
+    assert_eq!(
+        group.matches(" + ").count() + group.matches(" - ").count(),
+        63,
+        "{group}"
+    );
+    assert!(group.contains(" + "), "{group}");
+    assert!(
+        norm[start + 8..].contains("0.25 * (t"),
+        "chain4: no second group"
+    );
     // BOUNDS.
     has("slider1", "::eldyn_runtime::Bound::Certified");
     has("scara", "::eldyn_runtime::Bound::Certified");

@@ -173,9 +173,39 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
         let rhs = match op {
             Op::Sum { constant, terms } => {
                 let mut parts: Vec<chain::Term> = Vec::with_capacity(terms.len() + 1);
-                for (o, coef) in terms {
-                    let x = operand(o, &mut uses)?;
+                // Terms sharing a coefficient magnitude other than 1 are multiplied once,
+                // k * (a + b − c), where the first of them stands: the same sum with
+                // fewer products (exactly the same where k is a power of two).
+                let mut groups: Vec<Vec<usize>> = Vec::new();
+                let mut open: std::collections::HashMap<u64, usize> =
+                    std::collections::HashMap::new();
+                for (t, (_, coef)) in terms.iter().enumerate() {
                     let mag = coef.abs();
+                    match open.get(&mag.to_bits()) {
+                        Some(&g) if mag != 1.0 && groups[g].len() < chain::MAX_CHAIN => {
+                            groups[g].push(t)
+                        }
+                        _ => {
+                            open.insert(mag.to_bits(), groups.len());
+                            groups.push(vec![t]);
+                        }
+                    }
+                }
+                for group in &groups {
+                    let (o, coef) = &terms[group[0]];
+                    let mag = coef.abs();
+                    let x = if let [_] = group[..] {
+                        operand(o, &mut uses)?
+                    } else {
+                        let mut inner: Vec<chain::Term> = Vec::with_capacity(group.len());
+                        for &u in group {
+                            let (ou, cu) = &terms[u];
+                            // Signs relative to the first term of the group.
+                            inner.push(((*cu < 0.0) != (*coef < 0.0), operand(ou, &mut uses)?));
+                        }
+                        let (_, e) = chain::sum(&format_ident!("t{}", i), &inner);
+                        quote!((#e))
+                    };
                     let scaled = if mag == 1.0 {
                         x
                     } else {
