@@ -4,7 +4,8 @@
 //! [`Model`]; this crate turns such a model into motion:
 //!
 //! - forward dynamics through a fixed-size LDLᵀ factorisation ([`forward_dynamics`],
-//!   [`Ldlt`]; [`Cholesky`] for other symmetric positive definite matrices);
+//!   [`Model::solve_mass`], by default [`Ldlt`], in generated models straight-line code;
+//!   [`Cholesky`] for other symmetric positive definite matrices);
 //! - fixed-step RK4 integration of the open-loop plant ([`integrate`]: [`rk4_step`],
 //!   [`integrate::simulate`]);
 //! - an object-safe handle ([`DynModel`], [`Erased`]) for tools that pick a model by name

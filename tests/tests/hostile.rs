@@ -285,7 +285,7 @@ fn oversized_descriptions_are_refused_with_the_limit() {
 fn large_descriptions_within_the_limits_generate() {
     // Thousands of distinct terms in one sum: generated, with the sum split into
     // statements, and the generated module parses (emission checks that).
-    let terms: Vec<String> = (1..3000).map(|k| format!("0.001*cos({k}*q)")).collect();
+    let terms: Vec<String> = (1..3000).map(|k| format!("{k}e-6*cos({k}*q)")).collect();
     let text = format!("potential = \"{}\"\n{}", terms.join(" + "), lagrangian("1"));
     let mut model = eldyn_codegen::load_str(&text, Path::new("wide.toml"), "wide.toml").unwrap();
     let module = eldyn_codegen::emit_module(&mut model).unwrap();
@@ -296,6 +296,19 @@ fn large_descriptions_within_the_limits_generate() {
     assert!(
         chained >= 3000 / eldyn_codegen::emit::MAX_CHAIN - 1,
         "{chained} continued sums"
+    );
+    // The same terms with one coefficient: multiplied once per group of at most MAX_CHAIN
+    // terms, so no parenthesised group is deeper than a chain.
+    let terms: Vec<String> = (1..3000).map(|k| format!("0.001*cos({k}*q)")).collect();
+    let text = format!("potential = \"{}\"\n{}", terms.join(" + "), lagrangian("1"));
+    let mut model = eldyn_codegen::load_str(&text, Path::new("same.toml"), "same.toml").unwrap();
+    let module = eldyn_codegen::emit_module(&mut model).unwrap();
+    let energy = &module[module.find("fn potential_energy").unwrap()..];
+    let energy = energy.split_whitespace().collect::<Vec<_>>().join(" ");
+    let groups = energy.matches("0.001 * (").count();
+    assert!(
+        groups >= 2999 / eldyn_codegen::emit::MAX_CHAIN,
+        "{groups} groups"
     );
     // The largest chain and tree the limits allow.
     let model = eldyn_codegen::load_str(

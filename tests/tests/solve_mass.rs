@@ -69,44 +69,28 @@ fn check<M: Model<N>, const N: usize>(model: M) {
         // A pivot driven negative, an entry not finite, and couplings inflated until M is
         // indefinite (kept to M's sparsity pattern, which the generated solve relies on).
         let k = ((rng.uniform(0.0, 1.0) * N as f64) as usize).min(N - 1);
+        let refused = |bad: &SMatrix<f64, N, N>, how: &str| {
+            let got = model.solve_mass(bad, &b);
+            let err = got.is_err();
+            same(got, reference::<M, N>(bad, &b), &format!("{what}, {how}"));
+            err
+        };
         let mut bad = m;
         bad[(k, k)] = -0.5 * bad[(k, k)].abs() - 1e-3;
-        let got = model.solve_mass(&bad, &b);
         // Its pivot is at most m_kk < 0 (LU of an explicit form need not refuse it).
+        let negative = refused(&bad, &format!("m[{k}][{k}] < 0"));
         assert!(
-            got.is_err() || !M::SYMMETRIC_MASS,
+            negative || !M::SYMMETRIC_MASS,
             "{what}: negative m[{k}][{k}] accepted"
         );
-        same(
-            got,
-            reference::<M, N>(&bad, &b),
-            &format!("{what}, m[{k}][{k}] < 0"),
-        );
-        let mut bad = m;
         bad[(k, k)] = f64::NAN;
-        let got = model.solve_mass(&bad, &b);
         assert!(
-            got.is_err(),
-            "{what}: NaN on the diagonal accepted: {got:?}"
+            refused(&bad, &format!("m[{k}][{k}] NaN")),
+            "{what}: NaN accepted"
         );
-        same(
-            got,
-            reference::<M, N>(&bad, &b),
-            &format!("{what}, m[{k}][{k}] NaN"),
-        );
-        let mut bad = m;
-        for i in 0..N {
-            for j in 0..N {
-                if i != j {
-                    bad[(i, j)] *= 4.0;
-                }
-            }
-        }
-        same(
-            model.solve_mass(&bad, &b),
-            reference::<M, N>(&bad, &b),
-            &format!("{what}, couplings × 4"),
-        );
+        let inflated =
+            SMatrix::<f64, N, N>::from_fn(|i, j| if i == j { m[(i, j)] } else { 4.0 * m[(i, j)] });
+        refused(&inflated, "couplings × 4");
     }
 }
 
