@@ -174,8 +174,8 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             Op::Sum { constant, terms } => {
                 let mut parts: Vec<chain::Term> = Vec::with_capacity(terms.len() + 1);
                 // Terms sharing a coefficient magnitude other than 1 are multiplied once,
-                // k * (a + b − c), where the first of them stands: the same sum with
-                // fewer products (exactly the same where k is a power of two).
+                // k * (a + b − c), where the first of them stands: the same sum with fewer
+                // products, its additions regrouped (so it may round differently).
                 let mut groups: Vec<Vec<usize>> = Vec::new();
                 let mut open: std::collections::HashMap<u64, usize> =
                     std::collections::HashMap::new();
@@ -808,7 +808,8 @@ fn emit_with(
         /// One-line description from the description file.
         pub const DESCRIPTION: &str = #description;
         /// Scheduled operations (sums, products, sin, cos, sqrt) of each generated function,
-        /// a measure of its cost that does not depend on the machine.
+        /// a measure of its cost that does not depend on the machine (for `solve_mass`, its
+        /// single products, subtractions and divisions).
         pub const OPERATIONS: &[(&str, usize)] = &[#(#op_items),*];
         #consts
 

@@ -17,7 +17,8 @@ use quote::{format_ident, quote};
 pub(super) struct Solve {
     /// The trait method.
     pub tokens: TokenStream,
-    /// Scheduled operations (products, sums, divisions), counted as for the other functions.
+    /// Arithmetic operations: every product, subtraction and division (the other functions
+    /// count one per scheduled `let`, a sum of several terms as one).
     pub ops: usize,
 }
 
