@@ -13,6 +13,10 @@
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
+// The longest sum of the solve has MAX_DOF − 1 products after its first term: no chain of
+// it needs the emitter's splitting.
+const _: () = assert!(crate::limits::MAX_DOF <= super::MAX_CHAIN);
+
 /// The emitted `solve_mass` and its operation count.
 pub(super) struct Solve {
     /// The trait method.
@@ -39,7 +43,8 @@ pub(super) fn pattern(n: usize, a: impl Fn(usize, usize) -> bool) -> Vec<Vec<boo
 
 /// Emits `solve_mass` for an `n × n` M whose factor has the nonzero pattern `nz`
 /// (from [`pattern`]). Names carry coordinate indices: `l{i}_{j}` is L's entry in the row
-/// of coordinate i and the column of coordinate j.
+/// of coordinate i and the column of coordinate j. Every chain has fewer than `MAX_DOF`
+/// terms, below the emitter's `MAX_CHAIN`, so none needs splitting.
 pub(super) fn emit(n: usize, nz: &[Vec<bool>]) -> Solve {
     let c = |p: usize| n - 1 - p;
     let name = |prefix: &str, p: usize, r: usize| format_ident!("{prefix}{}_{}", c(p), c(r));
@@ -96,10 +101,8 @@ pub(super) fn emit(n: usize, nz: &[Vec<bool>]) -> Solve {
     }
     // Lᵀ x = y.
     for i in (0..n).rev() {
-        let mut s = {
-            let y = one("y", i);
-            quote!(#y)
-        };
+        let y = one("y", i);
+        let mut s = quote!(#y);
         for k in ((i + 1)..n).filter(|&k| nz[k][i]) {
             let (l, x) = (name("l", k, i), one("x", k));
             s = quote!(#s - #l * #x);
@@ -108,7 +111,13 @@ pub(super) fn emit(n: usize, nz: &[Vec<bool>]) -> Solve {
         let x = one("x", i);
         stmts.extend(quote!(let #x = #s;));
     }
-    let xs = (0..n).map(|i| format_ident!("x{i}"));
+    let xs: Vec<TokenStream> = (0..n)
+        .map(|i| {
+            let x = format_ident!("x{i}");
+            quote!(#x)
+        })
+        .collect();
+    let x = super::vector(&xs);
     let doc = format!(
         " Solves M x = b by M = Lᵀ D L in straight-line code, pivots from the last coordinate to the first, skipping the entries of M and L that are zero for every q; {ops} operations. `m` must be this model's M(q): its structurally zero entries are not read."
     );
@@ -122,7 +131,7 @@ pub(super) fn emit(n: usize, nz: &[Vec<bool>]) -> Solve {
         ) -> Result<SVector<f64, N>, ::eldyn_runtime::DynamicsError> {
             use ::eldyn_runtime::DynamicsError;
             #stmts
-            Ok(SVector::from_array_storage(ArrayStorage([[#(#xs),*]])))
+            Ok(#x)
         }
     };
     Solve { tokens, ops }
