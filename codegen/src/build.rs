@@ -177,6 +177,7 @@ pub struct Builder {
     module_names: Vec<(PathBuf, String)>,
     display_prefix: Option<String>,
     index: Option<String>,
+    articulated: bool,
     // Room for options that change how descriptions are read (say, parameters left
     // symbolic): they belong here, and into the cache key of `generate_one`.
 }
@@ -238,6 +239,16 @@ impl Builder {
     /// Without it, descriptions are shown by the path given (or folder/file name).
     pub fn display_prefix(mut self, prefix: impl Into<String>) -> Builder {
         self.display_prefix = Some(prefix.into());
+        self
+    }
+
+    /// Also emits, for every tree model (URDF, DH), the inherent method
+    /// `forward_dynamics_articulated(q, qd, tau)`: forward dynamics by the articulated-body
+    /// algorithm in straight-line code, beside the trait's `forward_dynamics` through M(q)
+    /// and its LᵀDL solve. Off by default: on the bundled arms it is slower than the solve
+    /// (see `benches/README.md`) and adds about 15 % to the module.
+    pub fn articulated(mut self, on: bool) -> Builder {
+        self.articulated = on;
         self
     }
 
@@ -483,7 +494,10 @@ impl Builder {
             BoundsMode::Stored => "stored",
             BoundsMode::StoredOrComputed => "stored-or-computed",
         };
-        let key = format!("{mode}\0{:?}\0{stored_text}", self.gravity);
+        let key = format!(
+            "{mode}\0{:?}\0{}\0{stored_text}",
+            self.gravity, self.articulated
+        );
         let hash_line = format!("// input-hash: {:016x}", input_hash(display, &source, &key));
         if let Ok(previous) = std::fs::read_to_string(out.join(format!("{module}.rs"))) {
             if previous.lines().nth(1) == Some(hash_line.as_str()) {
@@ -504,7 +518,10 @@ impl Builder {
         };
         let mut model = crate::load_str_with(&source, path, display, &options)?;
         let type_name = crate::emit::names::camel(&model.name);
-        let dynamics = model.dynamics();
+        let mut dynamics = model.dynamics();
+        if self.articulated {
+            model.add_articulated(&mut dynamics);
+        }
         let bounds = match stored {
             Lookup::Current(s) => {
                 if s.bounds.domain.len() != model.dof() {

@@ -26,7 +26,7 @@ pub mod urdf;
 pub use build::{BoundsMode, Builder};
 pub use diag::Diagnostic;
 pub use emit::{emit_module, emit_module_counted};
-pub use model::{Coordinate, CoordinateKind, Dynamics, Model};
+pub use model::{Articulated, Coordinate, CoordinateKind, Dynamics, Model};
 
 use std::path::Path;
 

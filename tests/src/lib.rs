@@ -7,6 +7,28 @@ pub mod generated {
     include!(concat!(env!("OUT_DIR"), "/robots.rs"));
 }
 
+/// The bundled arms generated again with their articulated-body forward dynamics
+/// (`forward_dynamics_articulated`), by this crate's build script.
+#[allow(missing_docs, clippy::all, unused_variables)]
+pub mod articulated {
+    /// `robots/descriptions/gripper_arm.urdf`.
+    pub mod gripper_arm {
+        include!(concat!(env!("OUT_DIR"), "/gripper_arm_articulated.rs"));
+    }
+    /// `robots/descriptions/panda.urdf`.
+    pub mod panda {
+        include!(concat!(env!("OUT_DIR"), "/panda_articulated.rs"));
+    }
+    /// `robots/descriptions/puma560.dh.toml`.
+    pub mod puma560 {
+        include!(concat!(env!("OUT_DIR"), "/puma560_articulated.rs"));
+    }
+    /// `robots/descriptions/ur5.urdf`.
+    pub mod ur5 {
+        include!(concat!(env!("OUT_DIR"), "/ur5_articulated.rs"));
+    }
+}
+
 use eldyn_codegen::expr::Evaluator;
 use eldyn_codegen::{Dynamics, Model};
 use std::path::PathBuf;

@@ -650,6 +650,81 @@ fn emit_with(
     if let Some(s) = &solve {
         fns.extend(s.tokens.clone());
     }
+    // Forward dynamics by the articulated-body algorithm, when asked for.
+    let articulated_impl = match &d.articulated {
+        Some(art) => {
+            let mut outputs = art.qdd.clone();
+            outputs.extend_from_slice(&art.pivots);
+            let b = body(
+                graph,
+                &names,
+                &outputs,
+                "the articulated-body forward dynamics",
+            )?;
+            track("forward_dynamics_articulated", &b);
+            let (lets, args) = bindings(graph, &names, &b);
+            let u = arg_name(&args, "a");
+            let stmts = &b.stmts;
+            // Leaves first, the order of the solve's pivots; a pivot that is a positive
+            // constant needs no check.
+            let mut checks = TokenStream::new();
+            for i in (0..n).rev() {
+                if graph
+                    .as_const(art.pivots[i])
+                    .is_some_and(|c| c.is_finite() && c > 0.0)
+                {
+                    continue;
+                }
+                let (idx, out) = (Literal::usize_unsuffixed(i), &b.outputs[n + i]);
+                checks.extend(quote! {
+                    let pivot = #out;
+                    if !(pivot.is_finite() && pivot > 0.0) {
+                        return Err(DynamicsError::NotPositiveDefinite { index: #idx, pivot });
+                    }
+                });
+            }
+            let out = vector(&b.outputs[..n]);
+            let friction = if any_friction {
+                quote!(let #u = &(tau - self.friction(qd));)
+            } else {
+                quote!(let #u = tau;)
+            };
+            let doc = format!(
+                " q̈ of M(q) q̈ + C(q, q̇) q̇ + g(q) + f(q̇) = τ by the articulated-body algorithm (Featherstone, *Rigid Body Dynamics Algorithms*, Table 7.1) in straight-line code; {} operations. The same results and errors as `eldyn_runtime::forward_dynamics`, up to rounding; a pivot that fails is the articulated inertia S_iᵀ I^A_i S_i of coordinate `index`.",
+                b.ops
+            );
+            quote! {
+                impl #type_name {
+                    #[doc = #doc]
+                    #[inline(never)]
+                    pub fn forward_dynamics_articulated(
+                        &self,
+                        q: &SVector<f64, N>,
+                        qd: &SVector<f64, N>,
+                        tau: &SVector<f64, N>,
+                    ) -> Result<SVector<f64, N>, ::eldyn_runtime::DynamicsError> {
+                        use ::eldyn_runtime::DynamicsError;
+                        for (x, what) in [(q, "q"), (qd, "qd"), (tau, "tau")] {
+                            if !x.iter().all(|e| e.is_finite()) {
+                                return Err(DynamicsError::NonFiniteInput { what });
+                            }
+                        }
+                        #friction
+                        #lets
+                        #stmts
+                        #checks
+                        let qdd = #out;
+                        if qdd.iter().all(|e| e.is_finite()) {
+                            Ok(qdd)
+                        } else {
+                            Err(DynamicsError::NonFiniteOutput { what: "qdd" })
+                        }
+                    }
+                }
+            }
+        }
+        None => TokenStream::new(),
+    };
     // Friction.
     {
         let mut entries = Vec::new();
@@ -830,6 +905,7 @@ fn emit_with(
 
         #regressor_items
         #regressor_impl
+        #articulated_impl
     };
     let file: syn::File = syn::parse2(tokens.clone())
         .map_err(|e| format!("internal error: generated code does not parse: {e}\n{tokens}"))?;

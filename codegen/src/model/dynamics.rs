@@ -29,11 +29,25 @@ pub struct Dynamics {
     /// For tree models, the bias C(q, q̇) q̇ + g(q) of forward dynamics: the ordinary
     /// Newton–Euler pass at a = 0.
     pub bias: Option<Vec<NodeId>>,
+    /// For tree models on request ([`Model::add_articulated`]), forward dynamics by the
+    /// articulated-body algorithm.
+    pub articulated: Option<Articulated>,
     /// Kinetic energy ½ q̇ᵀ M(q) q̇.
     pub kinetic: NodeId,
     /// The linear parameterization in the base parameters of [`Model::unknown`], or why
     /// there is none.
     pub linear: Result<super::Linear, String>,
+}
+
+/// q̈ of M(q) q̈ + C(q, q̇) q̇ + g(q) = u by the articulated-body algorithm, `u` the input
+/// vector `a` of [`Dynamics::a`] (the applied torque less friction).
+#[derive(Clone, Debug)]
+pub struct Articulated {
+    /// q̈, one entry per coordinate.
+    pub qdd: Vec<NodeId>,
+    /// The articulated pivot D_i = S_iᵀ I^A_i S_i of each coordinate: all are positive
+    /// exactly when M(q) is positive definite.
+    pub pivots: Vec<NodeId>,
 }
 
 impl Dynamics {
@@ -196,11 +210,30 @@ impl Model {
             tau,
             inverse,
             bias,
+            articulated: None,
             kinetic,
             linear: Err(String::new()),
         };
         let unknown = self.unknown.clone();
         d.linear = self.linear(&d, unknown.as_deref());
         d
+    }
+
+    /// Adds to `d` (from [`Model::dynamics`] of this model) the forward dynamics by the
+    /// articulated-body algorithm, for tree models whose C is the tree's own (others are
+    /// left without). Returns whether it was added.
+    pub fn add_articulated(&mut self, d: &mut Dynamics) -> bool {
+        let Some(tree) = self.tree.clone() else {
+            return false;
+        };
+        if self.explicit_coriolis.is_some() {
+            return false;
+        }
+        let g = &mut self.graph;
+        let qd: Vec<NodeId> = self.qd.iter().map(|&v| g.var_node(v)).collect();
+        let u: Vec<NodeId> = d.a.iter().map(|&v| g.var_node(v)).collect();
+        let (qdd, pivots) = tree.articulated(g, &qd, &u);
+        d.articulated = Some(Articulated { qdd, pivots });
+        true
     }
 }

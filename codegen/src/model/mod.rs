@@ -4,7 +4,7 @@
 mod dynamics;
 pub mod linear;
 
-pub use dynamics::Dynamics;
+pub use dynamics::{Articulated, Dynamics};
 pub use linear::{
     BaseParameter, Identifiability, Linear, LinearForm, StandardForms, StandardParameter,
     TreeRequest,
@@ -31,6 +31,10 @@ pub trait TreeMechanics: std::fmt::Debug + Send + Sync {
     /// The ordinary Newton–Euler inverse dynamics τ = M(q) a + C(q, q̇) q̇ + g(q), whose
     /// velocity product V ×* I V needs two inertia products per body instead of four.
     fn rnea_ordinary(&self, g: &mut Graph, qd: &[NodeId], a: &[NodeId]) -> Vec<NodeId>;
+    /// q̈ of M(q) q̈ + C(q, q̇) q̇ + g(q) = u by the articulated-body algorithm, and the
+    /// articulated pivot of each coordinate.
+    fn articulated(&self, g: &mut Graph, qd: &[NodeId], u: &[NodeId])
+        -> (Vec<NodeId>, Vec<NodeId>);
     /// The standard inertial and friction parameters of the unknown bodies and the
     /// dynamics as linear forms in them; returns the unknown body names too.
     fn standard_forms(

@@ -14,6 +14,7 @@
 //! that zero terms vanish from the graph (entries of origin rotations within 1e-10 of 0 or
 //! ±1 where the result is still a rotation, of translations and axes within 1e-15).
 
+mod articulated;
 mod regressor;
 pub mod spatial;
 

@@ -139,6 +139,15 @@ impl TreeMechanics for SpatialTree {
         SpatialTree::rnea_ordinary(self, g, qd, a)
     }
 
+    fn articulated(
+        &self,
+        g: &mut Graph,
+        qd: &[NodeId],
+        u: &[NodeId],
+    ) -> (Vec<NodeId>, Vec<NodeId>) {
+        SpatialTree::articulated(self, g, qd, u)
+    }
+
     fn standard_forms(
         &self,
         model: &mut Model,
