@@ -8,7 +8,8 @@ use eldyn_benches::{description, state};
 use eldyn_codegen::expr::Evaluator;
 use eldyn_codegen::reference;
 use eldyn_runtime::nalgebra::SVector;
-use eldyn_runtime::{forward_dynamics, LinearModel, Model};
+use eldyn_runtime::{forward_dynamics, DynamicsError, LinearModel, Model};
+use eldyn_tests::articulated::{gripper_arm, panda, puma560, ur5};
 
 fn generated<M: Model<N>, const N: usize>(c: &mut Criterion, group: &str, model: M) {
     let (q, qd, qdd) = state(N);
@@ -39,6 +40,33 @@ fn generated<M: Model<N>, const N: usize>(c: &mut Criterion, group: &str, model:
     let tau = model.inverse_dynamics(&q, &qd, &qdd);
     g.bench_function("generated/fd", |b| {
         b.iter(|| forward_dynamics(&model, black_box(&q), black_box(&qd), black_box(&tau)))
+    });
+    g.finish();
+}
+
+type Fd<M, const N: usize> = fn(
+    &M,
+    &SVector<f64, N>,
+    &SVector<f64, N>,
+    &SVector<f64, N>,
+) -> Result<SVector<f64, N>, DynamicsError>;
+
+/// Forward dynamics by the generated articulated-body pass, beside `generated/fd` (M(q),
+/// the bias and the straight-line LᵀDL solve) of the same group.
+fn generated_articulated<M: Model<N>, const N: usize>(
+    c: &mut Criterion,
+    group: &str,
+    model: M,
+    articulated: Fd<M, N>,
+) {
+    let (q, qd, qdd) = state(N);
+    let q = SVector::<f64, N>::from_column_slice(&q);
+    let qd = SVector::<f64, N>::from_column_slice(&qd);
+    let qdd = SVector::<f64, N>::from_column_slice(&qdd);
+    let tau = model.inverse_dynamics(&q, &qd, &qdd);
+    let mut g = c.benchmark_group(group);
+    g.bench_function("generated/fd_articulated", |b| {
+        b.iter(|| articulated(&model, black_box(&q), black_box(&qd), black_box(&tau)))
     });
     g.finish();
 }
@@ -148,16 +176,35 @@ fn interpreter(c: &mut Criterion, group: &str, file: &str) {
 
 fn trees(c: &mut Criterion) {
     generated(c, "panda", eldyn_robots::panda::Panda);
+    generated_articulated(
+        c,
+        "panda",
+        panda::Panda,
+        panda::Panda::forward_dynamics_articulated,
+    );
     generated_regressor(c, "panda", eldyn_robots::panda::Panda);
     tree_reference(c, "panda", "panda.urdf");
     reference_regressor(c, "panda", "panda.urdf");
     generated(c, "ur5", eldyn_robots::ur5::Ur5);
+    generated_articulated(c, "ur5", ur5::Ur5, ur5::Ur5::forward_dynamics_articulated);
     generated_regressor(c, "ur5", eldyn_robots::ur5::Ur5);
     tree_reference(c, "ur5", "ur5.urdf");
     reference_regressor(c, "ur5", "ur5.urdf");
     generated(c, "puma560", eldyn_robots::puma560::Puma560);
+    generated_articulated(
+        c,
+        "puma560",
+        puma560::Puma560,
+        puma560::Puma560::forward_dynamics_articulated,
+    );
     tree_reference(c, "puma560", "puma560.dh.toml");
     generated(c, "gripper_arm", eldyn_robots::gripper_arm::GripperArm);
+    generated_articulated(
+        c,
+        "gripper_arm",
+        gripper_arm::GripperArm,
+        gripper_arm::GripperArm::forward_dynamics_articulated,
+    );
     tree_reference(c, "gripper_arm", "gripper_arm.urdf");
 }
 
