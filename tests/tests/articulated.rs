@@ -8,7 +8,9 @@ use eldyn_codegen::tree::load_description;
 use eldyn_runtime::nalgebra::{DVector, SMatrix, SVector};
 use eldyn_runtime::{forward_dynamics, DynamicsError, Ldlt, Model};
 use eldyn_tests::articulated::{gripper_arm, panda, puma560, ur5};
-use eldyn_tests::generated::{branched_slider, hostile_names, scara, slider1, xarm7_friction};
+use eldyn_tests::generated::{
+    branched_slider, hostile_names, scara, skew_tree, slider1, xarm7_friction,
+};
 use eldyn_tests::{workspace, Rng, Symbolic};
 
 const STATES: usize = 200;
@@ -165,7 +167,7 @@ fn bundled_arms() {
 }
 
 #[test]
-fn fixtures_with_branches_prismatic_joints_friction_and_hostile_names() {
+fn fixtures_with_branches_prismatic_joints_friction_skew_frames_and_hostile_names() {
     check(
         branched_slider::BranchedSlider,
         branched_slider::BranchedSlider::forward_dynamics_articulated,
@@ -195,6 +197,14 @@ fn fixtures_with_branches_prismatic_joints_friction_and_hostile_names() {
         scara::Scara::forward_dynamics_articulated,
         Source {
             display: "tests/fixtures/generated/scara.dh.toml",
+            fixture: true,
+        },
+    );
+    check(
+        skew_tree::SkewTree,
+        skew_tree::SkewTree::forward_dynamics_articulated,
+        Source {
+            display: "tests/fixtures/generated/skew_tree.urdf",
             fixture: true,
         },
     );

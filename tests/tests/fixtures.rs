@@ -27,6 +27,7 @@
 //! | unactuated coordinates | `exotic.toml`, `chain4.toml` |
 //! | fixed joints merged into the parent (flange), fixed to the base (dropped) | `xarm7_friction.urdf` |
 //! | joint origins with rpy, axes along x, y, −z, skewed | `xarm7_friction.urdf` |
+//! | body frames of the generator's choosing (no axis along a coordinate axis, origin rotations and inertial frames of no right angle, a skew prismatic axis, a branch, joint-angle offsets) | `skew_tree.urdf`, `xarm7_friction.urdf` |
 //! | branched tree | `branched_slider.urdf` |
 //! | DH table (modified convention, offsets, tilted gravity) | `scara.dh.toml` |
 //! | one coordinate, functions that read no `q` (`_q`) | `slider1.urdf`, `pendulum_mgl98.toml` |
@@ -56,6 +57,7 @@ const STATES: usize = 100;
 fn text(module: &str) -> &'static str {
     match module {
         "xarm7_friction" => include_str!(concat!(env!("OUT_DIR"), "/xarm7_friction.rs")),
+        "skew_tree" => include_str!(concat!(env!("OUT_DIR"), "/skew_tree.rs")),
         "branched_slider" => include_str!(concat!(env!("OUT_DIR"), "/branched_slider.rs")),
         "slider1" => include_str!(concat!(env!("OUT_DIR"), "/slider1.rs")),
         "scara" => include_str!(concat!(env!("OUT_DIR"), "/scara.rs")),
@@ -90,6 +92,12 @@ fn emitted_text_covers_every_feature() {
     let lacks = |module: &str, needle: &str| {
         assert!(!text(module).contains(needle), "{module} has `{needle}`");
     };
+    // Chosen body frames: a joint angle with a constant offset, fed to `sin_cos`.
+    let skew = text("skew_tree");
+    assert!(
+        skew.contains("= lift - 0.") || skew.contains("= lift + 0."),
+        "skew_tree has no offset joint angle"
+    );
     // Friction: both terms, viscous only, Coulomb only, none.
     has("xarm7_friction", "use ::eldyn_runtime::math::signum0;");
     has("xarm7_friction", "10.0 * qd[0] + 1.0 * signum0(qd[0]),");
@@ -329,7 +337,7 @@ fn tree_friction(tree: &RigidBodyTree, qd: &[f64]) -> Vec<f64> {
 #[test]
 fn tree_fixtures_equal_the_reference_rnea_and_crba_with_friction() {
     let trees = trees();
-    assert_eq!(trees.len(), 5, "URDF and DH fixtures");
+    assert_eq!(trees.len(), 6, "URDF and DH fixtures");
     for (h, file, tree, sym) in trees {
         let n = h.dof();
         let mut rng = Rng::new(43);

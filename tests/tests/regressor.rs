@@ -298,6 +298,7 @@ fn fixtures_satisfy_the_identities() {
     check_identities(&g::branched_slider::HANDLE.0, 12);
     check_identities(&g::slider1::HANDLE.0, 13);
     check_identities(&g::chain4::HANDLE.0, 14);
+    check_identities(&g::skew_tree::HANDLE.0, 15);
 }
 
 /// Ex. 14.7: unknown {m2, I2, lc2} gives θ = [m2, m2 lc2, m2 lc2² + I2] (here in the

@@ -5,7 +5,8 @@
 use eldyn_runtime::nalgebra::{SMatrix, SVector};
 use eldyn_runtime::{DynamicsError, Ldlt, Lu, Model};
 use eldyn_tests::generated::{
-    branched_slider, chain4, exotic, explicit_arm, hostile_names, scara, slider1, xarm7_friction,
+    branched_slider, chain4, exotic, explicit_arm, hostile_names, scara, skew_tree, slider1,
+    xarm7_friction,
 };
 use eldyn_tests::Rng;
 
@@ -118,6 +119,7 @@ fn fixtures_solve_as_the_runtime_does_branches_and_explicit_forms_included() {
     check(slider1::Slider1);
     check(scara::Scara);
     check(xarm7_friction::Xarm7Friction);
+    check(skew_tree::SkewTree);
     check(chain4::Chain4);
     check(exotic::Exotic);
     check(hostile_names::R3DOFBot);

@@ -15,6 +15,7 @@
 //! ±1 where the result is still a rotation, of translations and axes within 1e-15).
 
 mod articulated;
+mod frames;
 mod regressor;
 pub mod spatial;
 
@@ -173,6 +174,132 @@ fn num_mat_mul(g: &mut Graph, a: &Mat3, b: &M3) -> M3 {
     out
 }
 
+/// Poses, spatial inertias and joint axes of the bodies of a tree in the description's
+/// frames, or in the `chosen` ones.
+struct BodyFrames {
+    poses: Vec<Pose>,
+    inertias: Vec<SpatialInertia>,
+    axes: Vec<[f64; 3]>,
+    /// For chosen frames, each body's (Qᵀ, −Qᵀ o): a description-frame point x is at
+    /// Qᵀ x − Qᵀ o in the chosen frame.
+    com_shift: Vec<(M3, V3)>,
+}
+
+type Inertial = (NodeId, V3, M3, bool);
+
+fn body_frames(
+    g: &mut Graph,
+    tree: &RigidBodyTree,
+    q: &[NodeId],
+    inertial: &[Inertial],
+    chosen: Option<&frames::Frames>,
+) -> BodyFrames {
+    let n = tree.bodies.len();
+    let mut poses = Vec::with_capacity(n);
+    let mut inertias = Vec::with_capacity(n);
+    let mut changes: Vec<Pose> = Vec::new();
+    let mut com_shift: Vec<(M3, V3)> = Vec::new();
+    for (i, body) in tree.bodies.iter().enumerate() {
+        let origin = &body.joint.origin;
+        let (rotation, translation, axis, angle) = match chosen {
+            Some(f) => {
+                let j = &f.joints[i];
+                let angle = if j.offset == 0.0 {
+                    q[i]
+                } else {
+                    g.sum_scaled(j.offset, &[(q[i], 1.0)])
+                };
+                (
+                    snap_rotation(&j.rotation),
+                    j.translation,
+                    [0.0, 0.0, 1.0],
+                    angle,
+                )
+            }
+            None => (
+                snap_rotation(&origin.rotation),
+                origin.translation,
+                body.joint.axis.map(snap),
+                q[i],
+            ),
+        };
+        let t0 = num_vec(g, &translation);
+        let pose = if body.joint.kind.is_rotational() {
+            let rq = axis_rotation(g, &axis, angle);
+            Pose {
+                r: num_mat_mul(g, &rotation, &rq),
+                p: t0,
+            }
+        } else {
+            let a = num_vec(g, &axis);
+            let r0 = {
+                let id = [
+                    [g.one(), g.zero(), g.zero()],
+                    [g.zero(), g.one(), g.zero()],
+                    [g.zero(), g.zero(), g.one()],
+                ];
+                num_mat_mul(g, &rotation, &id)
+            };
+            let ra = mat_vec(g, &r0, &a);
+            let d = [g.mul(ra[0], q[i]), g.mul(ra[1], q[i]), g.mul(ra[2], q[i])];
+            Pose {
+                r: r0,
+                p: add(g, &t0, &d),
+            }
+        };
+        poses.push(pose);
+        let (m, c, ic, massless) = inertial[i];
+        // The description frame in the chosen one: x_chosen = Qᵀ (x_description − o).
+        if let Some(f) = chosen {
+            let fr = &f.frames[i];
+            let qt: Mat3 = std::array::from_fn(|a| std::array::from_fn(|b| snap(fr.rot[b][a])));
+            let r = qt.map(|row| row.map(|x| g.constant(x)));
+            let o = num_vec(g, &fr.origin);
+            let qo = mat_vec(g, &r, &o);
+            let p = qo.map(|x| g.neg(x));
+            changes.push(Pose { r, p });
+            com_shift.push((r, p));
+        }
+        // h = m c, Ī = I_c + m(|c|² 1 − c cᵀ)
+        let h = [g.mul(m, c[0]), g.mul(m, c[1]), g.mul(m, c[2])];
+        let cc = dot(g, &c, &c);
+        let mut ibar = ic;
+        for a in 0..3 {
+            for b in 0..3 {
+                let cab = g.mul(c[a], c[b]);
+                let shift = if a == b { g.sub(cc, cab) } else { g.neg(cab) };
+                let ms = g.mul(m, shift);
+                ibar[a][b] = g.add(ic[a][b], ms);
+            }
+        }
+        let inr = SpatialInertia {
+            m,
+            h,
+            ibar,
+            zero: massless,
+        };
+        inertias.push(match changes.get(i) {
+            Some(change) => inr.in_parent(g, change),
+            None => inr,
+        });
+    }
+
+    let axes = tree
+        .bodies
+        .iter()
+        .map(|b| match chosen {
+            Some(_) => [0.0, 0.0, 1.0],
+            None => b.joint.axis.map(snap),
+        })
+        .collect();
+    BodyFrames {
+        poses,
+        inertias,
+        axes,
+        com_shift,
+    }
+}
+
 /// Builds the symbolic model of a kinematic tree. `source` is the description path used
 /// for provenance.
 pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
@@ -240,58 +367,16 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     let n = tree.bodies.len();
     let q: Vec<NodeId> = model.q.iter().map(|&v| g.var_node(v)).collect();
 
-    // Pose of every body in its parent's frame, and spatial inertias in body frames.
-    let mut poses = Vec::with_capacity(n);
-    let mut inertias = Vec::with_capacity(n);
-    for (i, body) in tree.bodies.iter().enumerate() {
-        let origin = &body.joint.origin;
-        let rotation = snap_rotation(&origin.rotation);
-        let axis = body.joint.axis.map(snap);
-        let t0 = num_vec(g, &origin.translation);
-        let pose = if body.joint.kind.is_rotational() {
-            let rq = axis_rotation(g, &axis, q[i]);
-            Pose {
-                r: num_mat_mul(g, &rotation, &rq),
-                p: t0,
-            }
-        } else {
-            let a = num_vec(g, &axis);
-            let r0 = {
-                let id = [
-                    [g.one(), g.zero(), g.zero()],
-                    [g.zero(), g.one(), g.zero()],
-                    [g.zero(), g.zero(), g.one()],
-                ];
-                num_mat_mul(g, &rotation, &id)
-            };
-            let ra = mat_vec(g, &r0, &a);
-            let d = [g.mul(ra[0], q[i]), g.mul(ra[1], q[i]), g.mul(ra[2], q[i])];
-            Pose {
-                r: r0,
-                p: add(g, &t0, &d),
-            }
-        };
-        poses.push(pose);
-        let (m, c, ic, massless) = inertial[i];
-        // h = m c, Ī = I_c + m(|c|² 1 − c cᵀ)
-        let h = [g.mul(m, c[0]), g.mul(m, c[1]), g.mul(m, c[2])];
-        let cc = dot(g, &c, &c);
-        let mut ibar = ic;
-        for a in 0..3 {
-            for b in 0..3 {
-                let cab = g.mul(c[a], c[b]);
-                let shift = if a == b { g.sub(cc, cab) } else { g.neg(cab) };
-                let ms = g.mul(m, shift);
-                ibar[a][b] = g.add(ic[a][b], ms);
-            }
-        }
-        inertias.push(SpatialInertia {
-            m,
-            h,
-            ibar,
-            zero: massless,
-        });
-    }
+    // Pose of every body in its parent's frame, and spatial inertias in body frames: the
+    // description's frames, or frames chosen for sparse transforms when those are not. The
+    // regressor keeps the description's frames, where the unit inertia of each standard
+    // parameter is sparse.
+    let chosen = frames::choose(tree, |a| a.map(snap), snap_rotation);
+    let built = body_frames(g, tree, &q, &inertial, chosen.as_ref());
+    let described = chosen
+        .is_some()
+        .then(|| body_frames(g, tree, &q, &inertial, None));
+    let poses = built.poses.clone();
 
     // World poses for the potential energy U = −Σ m gᵀ c.
     let gravity = num_vec(g, &tree.gravity);
@@ -313,6 +398,13 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
         if massless || m == g.zero() {
             continue;
         }
+        let c = match built.com_shift.get(i) {
+            Some((qt, p)) => {
+                let qc = mat_vec(g, qt, &c);
+                add(g, &qc, p)
+            }
+            None => c,
+        };
         let rc = mat_vec(g, &r, &c);
         let com = add(g, &p, &rc);
         let gc = dot(g, &gravity, &com);
@@ -321,34 +413,42 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     }
     model.potential = g.sum(potential_terms);
 
-    let spatial = SpatialTree {
-        parent: tree.bodies.iter().map(|b| b.parent).collect(),
-        pose: poses,
-        axis: tree.bodies.iter().map(|b| b.joint.axis.map(snap)).collect(),
-        prismatic: tree
-            .bodies
-            .iter()
-            .map(|b| !b.joint.kind.is_rotational())
-            .collect(),
-        inertia: inertias,
+    let prismatic: Vec<bool> = tree
+        .bodies
+        .iter()
+        .map(|b| !b.joint.kind.is_rotational())
+        .collect();
+    let bodies: Vec<spatial::BodyData> = tree
+        .bodies
+        .iter()
+        .map(|b| spatial::BodyData {
+            name: b.name.clone(),
+            merged: b.frames.iter().map(|f| f.name.clone()).collect(),
+            joint: b.joint.name.clone(),
+            mass: b.inertia.mass,
+            com: b.inertia.com,
+            inertia: b.inertia.inertia,
+            viscous: b.joint.damping,
+            coulomb: b.joint.friction,
+        })
+        .collect();
+    let parent: Vec<Option<usize>> = tree.bodies.iter().map(|b| b.parent).collect();
+    let tree_of = |b: BodyFrames, described: Option<Box<SpatialTree>>| SpatialTree {
+        parent: parent.clone(),
+        pose: b.poses,
+        axis: b.axes,
+        prismatic: prismatic.clone(),
+        inertia: b.inertias,
         gravity: tree.gravity,
-        bodies: tree
-            .bodies
-            .iter()
-            .map(|b| spatial::BodyData {
-                name: b.name.clone(),
-                merged: b.frames.iter().map(|f| f.name.clone()).collect(),
-                joint: b.joint.name.clone(),
-                mass: b.inertia.mass,
-                com: b.inertia.com,
-                inertia: b.inertia.inertia,
-                viscous: b.joint.damping,
-                coulomb: b.joint.friction,
-            })
-            .collect(),
+        bodies: bodies.clone(),
+        described,
     };
-    // M by composite inertias.
-    let mass = spatial.mass_matrix(g);
+    let described = described.map(|d| Box::new(tree_of(d, None)));
+    let spatial = tree_of(built, described);
+    // M by composite inertias, in whichever frames need fewer operations.
+    let own = spatial.mass_matrix(g);
+    let described = spatial.described.as_ref().map(|d| d.mass_matrix(g));
+    let mass = frames::cheaper(g, own, described, |m| m.clone());
     for b in 0..n {
         for a in 0..=b {
             model.set_mass(a, b, mass[a * n + b]);

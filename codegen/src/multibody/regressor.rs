@@ -9,6 +9,7 @@
 //! motions, one of axes, and a dot product per entry, without carrying parameter forces
 //! up the tree.
 
+use super::frames::cheaper;
 use super::spatial::{SpatialInertia, SpatialTree, Sv};
 use crate::expr::{Graph, NodeId, VarId};
 use crate::model::{
@@ -119,9 +120,14 @@ impl SpatialTree {
     }
 }
 
+/// Each function is built in the body frames of the tree and, when those were chosen by
+/// the generator, in the description's frames too; the one with fewer run-time operations
+/// is kept (joint-space results do not depend on the frames).
 impl TreeMechanics for SpatialTree {
     fn coriolis_columns(&self, g: &mut Graph, qd: &[NodeId]) -> Vec<Vec<NodeId>> {
-        SpatialTree::coriolis_columns(self, g, qd)
+        let own = SpatialTree::coriolis_columns(self, g, qd);
+        let described = self.described.as_ref().map(|d| d.coriolis_columns(g, qd));
+        cheaper(g, own, described, |c| c.concat())
     }
 
     fn rnea(
@@ -132,11 +138,21 @@ impl TreeMechanics for SpatialTree {
         a: &[NodeId],
         with_gravity: bool,
     ) -> Vec<NodeId> {
-        SpatialTree::rnea(self, g, qd, v, a, with_gravity)
+        let own = SpatialTree::rnea(self, g, qd, v, a, with_gravity);
+        let described = self
+            .described
+            .as_ref()
+            .map(|d| SpatialTree::rnea(d, g, qd, v, a, with_gravity));
+        cheaper(g, own, described, |t| t.clone())
     }
 
     fn rnea_ordinary(&self, g: &mut Graph, qd: &[NodeId], a: &[NodeId]) -> Vec<NodeId> {
-        SpatialTree::rnea_ordinary(self, g, qd, a)
+        let own = SpatialTree::rnea_ordinary(self, g, qd, a);
+        let described = self
+            .described
+            .as_ref()
+            .map(|d| SpatialTree::rnea_ordinary(d, g, qd, a));
+        cheaper(g, own, described, |t| t.clone())
     }
 
     fn articulated(
@@ -145,7 +161,12 @@ impl TreeMechanics for SpatialTree {
         qd: &[NodeId],
         u: &[NodeId],
     ) -> (Vec<NodeId>, Vec<NodeId>) {
-        SpatialTree::articulated(self, g, qd, u)
+        let own = SpatialTree::articulated(self, g, qd, u);
+        let described = self
+            .described
+            .as_ref()
+            .map(|d| SpatialTree::articulated(d, g, qd, u));
+        cheaper(g, own, described, |(x, p)| [x.as_slice(), p].concat())
     }
 
     fn standard_forms(
@@ -153,6 +174,9 @@ impl TreeMechanics for SpatialTree {
         model: &mut Model,
         request: &TreeRequest,
     ) -> Result<(Vec<String>, StandardForms), String> {
+        if let Some(described) = &self.described {
+            return described.standard_forms(model, request);
+        }
         let n = self.parent.len();
         let mut unknown = vec![request.unknown.is_none(); n];
         if let Some(names) = &request.unknown {

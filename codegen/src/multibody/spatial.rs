@@ -259,6 +259,10 @@ pub struct SpatialTree {
     pub(crate) gravity: [f64; 3],
     /// What the description says of each body, for its standard parameters.
     pub(crate) bodies: Vec<BodyData>,
+    /// When the body frames are not the description's (see `frames`), the same tree in
+    /// the description's frames, for the regressor: there the unit inertia of each
+    /// standard parameter is sparse.
+    pub(crate) described: Option<Box<SpatialTree>>,
 }
 
 /// A body's description data: names, inertia about its centre of mass and joint friction.
