@@ -1,11 +1,9 @@
 //! Body frames chosen so that the symbolic transforms are sparse.
 //!
 //! M(q), C(q, q̇), g(q) and τ are joint-space quantities: they do not depend on where a
-//! body's frame sits on the body. A description's frames can make every transform dense —
-//! a joint axis that is not a coordinate axis makes its rotation dense in sin q and cos q,
-//! and an origin rotation that is not a right-angle one mixes all three components of
-//! every vector carried through it. When some frame of a description is like that, every
-//! body gets a frame of its own in the way of the modified Denavit–Hartenberg convention
+//! body's frame sits on the body. A joint axis that is not a coordinate axis makes the
+//! rotation about it dense in sin q and cos q, and every transform through it with it.
+//! When some joint axis of a description is like that, every body gets a frame of its own in the way of the modified Denavit–Hartenberg convention
 //! (Craig; Khalil and Kleinfinger): z along the joint axis, the origin and x on the common
 //! normal to the axis of the body's first child. The transform from a body to that child
 //! is then Rx(α) and a translation (a, −d sin α, d cos α), followed by the child's rotation
@@ -177,23 +175,17 @@ fn common_normal(z: &Vec3, p: &Vec3, d: &Vec3) -> (Vec3, f64) {
     }
 }
 
-/// Whether `r` has only entries 0 and ±1.
-fn right_angled(r: &Mat3) -> bool {
-    r.iter().flatten().all(|x| *x == 0.0 || x.abs() == 1.0)
-}
-
-/// The chosen frames of `tree`, or `None` when every joint axis is a coordinate axis and
-/// every origin rotation a right-angle one (`snap_axis` and `snap_rotation` as the
-/// symbolic model applies them): the description's frames are then sparse already.
-pub(super) fn choose(
-    tree: &RigidBodyTree,
-    snap_axis: impl Fn(&Vec3) -> Vec3,
-    snap_rotation: impl Fn(&Mat3) -> Mat3,
-) -> Option<Frames> {
+/// The chosen frames of `tree`, or `None` when every joint axis is a coordinate axis
+/// (`snap_axis` as the symbolic model applies it).
+///
+/// Origin rotations of no right angle alone do not call for other frames: on a Panda with
+/// every origin rotation turned by (0.3, 0.2, 0) rad the chosen frames save run-time
+/// operations but measured no faster (see `benches/README.md`), while tilted joint axes
+/// make the rotations about them dense and the chosen frames pay there.
+pub(super) fn choose(tree: &RigidBodyTree, snap_axis: impl Fn(&Vec3) -> Vec3) -> Option<Frames> {
     let aligned = tree.bodies.iter().all(|b| {
         let a = snap_axis(&b.joint.axis);
-        right_angled(&snap_rotation(&b.joint.origin.rotation))
-            && a.iter().filter(|x| **x != 0.0).count() == 1
+        a.iter().filter(|x| **x != 0.0).count() == 1
     });
     if aligned {
         return None;
@@ -286,7 +278,7 @@ mod tests {
     #[test]
     fn first_children_are_in_modified_dh_form() {
         let tree = skew_tree();
-        let f = choose(&tree, |a| *a, |r| *r).expect("skew frames are chosen");
+        let f = choose(&tree, |a| *a).expect("skew frames are chosen");
         for (i, (body, fr)) in tree.bodies.iter().zip(&f.frames).enumerate() {
             let r = &fr.rot;
             let rtr = mat_mul(&transpose(r), r);
@@ -331,21 +323,18 @@ mod tests {
             env!("CARGO_MANIFEST_DIR"),
             "/../robots/descriptions/panda.urdf"
         );
-        let tree = load_description(path).unwrap();
-        let snap = |r: &Mat3| {
-            r.map(|row| {
-                row.map(|x| {
-                    if x.abs() < 1e-10 {
-                        0.0
-                    } else if (x.abs() - 1.0).abs() < 1e-10 {
-                        x.signum()
-                    } else {
-                        x
-                    }
-                })
-            })
-        };
-        assert!(choose(&tree, |a| *a, snap).is_none());
-        assert!(choose(&skew_tree(), |a| *a, snap).is_some());
+        let mut tree = load_description(path).unwrap();
+        assert!(choose(&tree, |a| *a).is_none());
+        // Origin rotations of no right angle keep them too; a tilted axis does not.
+        for b in &mut tree.bodies {
+            b.joint.origin.rotation = mat_mul(
+                &b.joint.origin.rotation,
+                &[[1.0, 0.0, 0.0], [0.0, 0.6, -0.8], [0.0, 0.8, 0.6]],
+            );
+        }
+        assert!(choose(&tree, |a| *a).is_none());
+        tree.bodies[3].joint.axis = [0.6, 0.0, 0.8];
+        assert!(choose(&tree, |a| *a).is_some());
+        assert!(choose(&skew_tree(), |a| *a).is_some());
     }
 }

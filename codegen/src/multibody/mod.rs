@@ -368,10 +368,11 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     let q: Vec<NodeId> = model.q.iter().map(|&v| g.var_node(v)).collect();
 
     // Pose of every body in its parent's frame, and spatial inertias in body frames: the
-    // description's frames, or frames chosen for sparse transforms when those are not. The
+    // description's frames, or frames chosen for sparse transforms when a joint axis is
+    // not a coordinate axis. The
     // regressor keeps the description's frames, where the unit inertia of each standard
     // parameter is sparse.
-    let chosen = frames::choose(tree, |a| a.map(snap), snap_rotation);
+    let chosen = frames::choose(tree, |a| a.map(snap));
     let built = body_frames(g, tree, &q, &inertial, chosen.as_ref());
     let described = chosen
         .is_some()
