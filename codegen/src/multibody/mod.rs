@@ -13,6 +13,10 @@
 //! origins and axes) are folded as constants, with round-off of exact rotations snapped so
 //! that zero terms vanish from the graph (entries of origin rotations within 1e-10 of 0 or
 //! ±1 where the result is still a rotation, of translations and axes within 1e-15).
+//!
+//! When a joint axis is not a coordinate axis, each function is also built in body frames
+//! of the generator's choosing and the cheaper is kept (module `frames`); forward dynamics
+//! by the articulated-body algorithm is built on request (module `articulated`).
 
 mod articulated;
 mod frames;
@@ -368,10 +372,9 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     let q: Vec<NodeId> = model.q.iter().map(|&v| g.var_node(v)).collect();
 
     // Pose of every body in its parent's frame, and spatial inertias in body frames: the
-    // description's frames, or frames chosen for sparse transforms when a joint axis is
-    // not a coordinate axis. The
-    // regressor keeps the description's frames, where the unit inertia of each standard
-    // parameter is sparse.
+    // description's frames, and also frames chosen for sparse transforms when a joint axis
+    // is not a coordinate axis (see `frames`). The regressor keeps the description's
+    // frames, where the unit inertia of each standard parameter is sparse.
     let chosen = frames::choose(tree, |a| a.map(snap));
     let built = body_frames(g, tree, &q, &inertial, chosen.as_ref());
     let described = chosen
