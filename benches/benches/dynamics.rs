@@ -8,8 +8,8 @@ use eldyn_benches::{description, state};
 use eldyn_codegen::expr::Evaluator;
 use eldyn_codegen::reference;
 use eldyn_runtime::nalgebra::SVector;
-use eldyn_runtime::{forward_dynamics, DynamicsError, LinearModel, Model};
-use eldyn_tests::articulated::{gripper_arm, panda, puma560, ur5};
+use eldyn_runtime::{forward_dynamics, LinearModel, Model};
+use eldyn_tests::articulated::{gripper_arm, panda, puma560, ur5, ForwardDynamics};
 
 fn generated<M: Model<N>, const N: usize>(c: &mut Criterion, group: &str, model: M) {
     let (q, qd, qdd) = state(N);
@@ -44,20 +44,13 @@ fn generated<M: Model<N>, const N: usize>(c: &mut Criterion, group: &str, model:
     g.finish();
 }
 
-type Fd<M, const N: usize> = fn(
-    &M,
-    &SVector<f64, N>,
-    &SVector<f64, N>,
-    &SVector<f64, N>,
-) -> Result<SVector<f64, N>, DynamicsError>;
-
 /// Forward dynamics by the generated articulated-body pass, beside `generated/fd` (M(q),
 /// the bias and the straight-line LᵀDL solve) of the same group.
 fn generated_articulated<M: Model<N>, const N: usize>(
     c: &mut Criterion,
     group: &str,
     model: M,
-    articulated: Fd<M, N>,
+    articulated: ForwardDynamics<M, N>,
 ) {
     let (q, qd, qdd) = state(N);
     let q = SVector::<f64, N>::from_column_slice(&q);

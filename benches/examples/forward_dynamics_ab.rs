@@ -8,18 +8,11 @@
 //! median batch in ns per call and the median of the per-round ratios.
 
 use eldyn_runtime::nalgebra::SVector;
-use eldyn_runtime::{forward_dynamics, DynamicsError, Model};
-use eldyn_tests::articulated::{gripper_arm, panda, puma560, ur5};
+use eldyn_runtime::{forward_dynamics, Model};
+use eldyn_tests::articulated::{gripper_arm, panda, puma560, ur5, ForwardDynamics};
 use eldyn_tests::Rng;
 use std::hint::black_box;
 use std::time::Instant;
-
-type Fd<M, const N: usize> = fn(
-    &M,
-    &SVector<f64, N>,
-    &SVector<f64, N>,
-    &SVector<f64, N>,
-) -> Result<SVector<f64, N>, DynamicsError>;
 
 const CALLS: usize = 1000;
 
@@ -36,7 +29,12 @@ fn median(v: &mut [f64]) -> f64 {
     v[v.len() / 2]
 }
 
-fn run<M: Model<N>, const N: usize>(name: &str, model: M, articulated: Fd<M, N>, rounds: usize) {
+fn run<M: Model<N>, const N: usize>(
+    name: &str,
+    model: M,
+    articulated: ForwardDynamics<M, N>,
+    rounds: usize,
+) {
     let mut rng = Rng::new(7);
     let states: Vec<[SVector<f64, N>; 3]> = (0..64)
         .map(|_| {

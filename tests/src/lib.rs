@@ -11,6 +11,18 @@ pub mod generated {
 /// (`forward_dynamics_articulated`), by this crate's build script.
 #[allow(missing_docs, clippy::all, unused_variables)]
 pub mod articulated {
+    use eldyn_runtime::nalgebra::SVector;
+    use eldyn_runtime::DynamicsError;
+
+    /// The signature of `forward_dynamics_articulated` (and of `forward_dynamics` for a
+    /// model `M`): `(model, q, qd, tau) → q̈`.
+    pub type ForwardDynamics<M, const N: usize> = fn(
+        &M,
+        &SVector<f64, N>,
+        &SVector<f64, N>,
+        &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, DynamicsError>;
+
     /// `robots/descriptions/gripper_arm.urdf`.
     pub mod gripper_arm {
         include!(concat!(env!("OUT_DIR"), "/gripper_arm_articulated.rs"));

@@ -6,21 +6,14 @@
 use eldyn_codegen::reference::{crba, rnea};
 use eldyn_codegen::tree::load_description;
 use eldyn_runtime::nalgebra::{DVector, SMatrix, SVector};
-use eldyn_runtime::{forward_dynamics, DynamicsError, Ldlt, Model};
-use eldyn_tests::articulated::{gripper_arm, panda, puma560, ur5};
+use eldyn_runtime::{forward_dynamics, Ldlt, Model};
+use eldyn_tests::articulated::{gripper_arm, panda, puma560, ur5, ForwardDynamics};
 use eldyn_tests::generated::{
     branched_slider, hostile_names, scara, skew_tree, slider1, xarm7_friction,
 };
 use eldyn_tests::{workspace, Rng, Symbolic};
 
 const STATES: usize = 200;
-
-type Fd<M, const N: usize> = fn(
-    &M,
-    &SVector<f64, N>,
-    &SVector<f64, N>,
-    &SVector<f64, N>,
-) -> Result<SVector<f64, N>, DynamicsError>;
 
 /// Where a model comes from: its description, shown as the build script shows it.
 struct Source {
@@ -42,7 +35,7 @@ fn max_abs<const N: usize>(x: &SVector<f64, N>) -> f64 {
     x.iter().fold(0.0f64, |a, v| a.max(v.abs()))
 }
 
-fn check<M: Model<N>, const N: usize>(model: M, articulated: Fd<M, N>, src: Source) {
+fn check<M: Model<N>, const N: usize>(model: M, articulated: ForwardDynamics<M, N>, src: Source) {
     let sym = symbolic(&src);
     let art = sym.dynamics.articulated.clone().expect("articulated");
     let tree = load_description(workspace().join(src.display)).unwrap_or_else(|e| panic!("{e}"));
