@@ -17,7 +17,7 @@
 //! symbolically, so the named parameter constants and θ keep their meaning.
 
 use crate::expr::{Graph, NodeId, Op, Operand, Schedule, VarKind};
-use crate::tree::{Mat3, RigidBodyTree, Vec3};
+use crate::tree::{mat3_mul, mat3_transpose, mat3_vec, rot_z, Mat3, RigidBodyTree, Vec3};
 
 /// The operations of the schedule of `outputs` that read a coordinate, a velocity or an
 /// input, directly or through another such operation: those left at run time once the
@@ -115,30 +115,6 @@ fn unit(a: &Vec3) -> Option<Vec3> {
     (n > 1e-9).then(|| scale(1.0 / n, a))
 }
 
-fn mat_vec(r: &Mat3, v: &Vec3) -> Vec3 {
-    [dot(&r[0], v), dot(&r[1], v), dot(&r[2], v)]
-}
-
-fn transpose(r: &Mat3) -> Mat3 {
-    let mut t = [[0.0; 3]; 3];
-    for (i, row) in r.iter().enumerate() {
-        for (j, x) in row.iter().enumerate() {
-            t[j][i] = *x;
-        }
-    }
-    t
-}
-
-fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut out = [[0.0; 3]; 3];
-    for (i, row) in out.iter_mut().enumerate() {
-        for (j, e) in row.iter_mut().enumerate() {
-            *e = (0..3).map(|k| a[i][k] * b[k][j]).sum();
-        }
-    }
-    out
-}
-
 /// A unit vector perpendicular to the unit `z`: `v`'s part perpendicular to it when that is
 /// not negligible, else the coordinate axis least aligned with `z`'s.
 fn perpendicular(z: &Vec3, v: &Vec3) -> Vec3 {
@@ -202,15 +178,15 @@ pub(super) fn choose(tree: &RigidBodyTree, snap_axis: impl Fn(&Vec3) -> Vec3) ->
         let z = unit(&body.joint.axis).unwrap_or([0.0, 0.0, 1.0]);
         let (x, s) = if let Some(c) = first_child[i] {
             let child = &tree.bodies[c].joint;
-            let d = mat_vec(&child.origin.rotation, &child.axis);
+            let d = mat3_vec(&child.origin.rotation, &child.axis);
             common_normal(&z, &child.origin.translation, &d)
         } else if let Some(p) = body.parent {
             // A leaf: its parent's normal and origin, in this body's frame at q = 0.
             let fp = &frames[p];
-            let rt = transpose(&body.joint.origin.rotation);
+            let rt = mat3_transpose(&body.joint.origin.rotation);
             let xp = [fp.rot[0][0], fp.rot[1][0], fp.rot[2][0]];
-            let op = mat_vec(&rt, &sub(&fp.origin, &body.joint.origin.translation));
-            (perpendicular(&z, &mat_vec(&rt, &xp)), dot(&z, &op))
+            let op = mat3_vec(&rt, &sub(&fp.origin, &body.joint.origin.translation));
+            (perpendicular(&z, &mat3_vec(&rt, &xp)), dot(&z, &op))
         } else {
             (perpendicular(&z, &[1.0, 0.0, 0.0]), 0.0)
         };
@@ -232,10 +208,10 @@ pub(super) fn choose(tree: &RigidBodyTree, snap_axis: impl Fn(&Vec3) -> Vec3) ->
             let fp = body.parent.map_or(identity, |p| frames[p]);
             let fc = frames[c];
             let origin = &body.joint.origin;
-            let qpt = transpose(&fp.rot);
-            let mut rotation = mat_mul(&qpt, &mat_mul(&origin.rotation, &fc.rot));
-            let at = add(&mat_vec(&origin.rotation, &fc.origin), &origin.translation);
-            let translation = mat_vec(&qpt, &sub(&at, &fp.origin));
+            let qpt = mat3_transpose(&fp.rot);
+            let mut rotation = mat3_mul(&qpt, &mat3_mul(&origin.rotation, &fc.rot));
+            let at = add(&mat3_vec(&origin.rotation, &fc.origin), &origin.translation);
+            let translation = mat3_vec(&qpt, &sub(&at, &fp.origin));
             // Rx(α) Rz(θ₀): the angle θ₀ moves into the joint angle, unless it is a right
             // angle (the rotation is sparse then as it is).
             let mut offset = 0.0;
@@ -243,9 +219,7 @@ pub(super) fn choose(tree: &RigidBodyTree, snap_axis: impl Fn(&Vec3) -> Vec3) ->
                 let theta = (-rotation[0][1]).atan2(rotation[0][0]);
                 let quarter = theta / std::f64::consts::FRAC_PI_2;
                 if (quarter - quarter.round()).abs() > 1e-12 {
-                    let (st, ct) = theta.sin_cos();
-                    let undo = [[ct, st, 0.0], [-st, ct, 0.0], [0.0, 0.0, 1.0]];
-                    rotation = mat_mul(&rotation, &undo);
+                    rotation = mat3_mul(&rotation, &rot_z(-theta));
                     offset = theta;
                 }
             }
@@ -281,7 +255,7 @@ mod tests {
         let f = choose(&tree, |a| *a).expect("skew frames are chosen");
         for (i, (body, fr)) in tree.bodies.iter().zip(&f.frames).enumerate() {
             let r = &fr.rot;
-            let rtr = mat_mul(&transpose(r), r);
+            let rtr = mat3_mul(&mat3_transpose(r), r);
             for (a, row) in rtr.iter().enumerate() {
                 for (b, x) in row.iter().enumerate() {
                     let want = if a == b { 1.0 } else { 0.0 };
@@ -327,7 +301,7 @@ mod tests {
         assert!(choose(&tree, |a| *a).is_none());
         // Origin rotations of no right angle keep them too; a tilted axis does not.
         for b in &mut tree.bodies {
-            b.joint.origin.rotation = mat_mul(
+            b.joint.origin.rotation = mat3_mul(
                 &b.joint.origin.rotation,
                 &[[1.0, 0.0, 0.0], [0.0, 0.6, -0.8], [0.0, 0.8, 0.6]],
             );

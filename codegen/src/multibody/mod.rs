@@ -184,9 +184,9 @@ struct BodyFrames {
     poses: Vec<Pose>,
     inertias: Vec<SpatialInertia>,
     axes: Vec<[f64; 3]>,
-    /// For chosen frames, each body's (Qᵀ, −Qᵀ o): a description-frame point x is at
-    /// Qᵀ x − Qᵀ o in the chosen frame.
-    com_shift: Vec<(M3, V3)>,
+    /// For chosen frames, each body's description frame as a pose in the chosen one
+    /// (r = Qᵀ, p = −Qᵀ o): a description-frame point x is at r x + p.
+    changes: Vec<Pose>,
 }
 
 type Inertial = (NodeId, V3, M3, bool);
@@ -202,7 +202,6 @@ fn body_frames(
     let mut poses = Vec::with_capacity(n);
     let mut inertias = Vec::with_capacity(n);
     let mut changes: Vec<Pose> = Vec::new();
-    let mut com_shift: Vec<(M3, V3)> = Vec::new();
     for (i, body) in tree.bodies.iter().enumerate() {
         let origin = &body.joint.origin;
         let (rotation, translation, axis, angle) = match chosen {
@@ -262,7 +261,6 @@ fn body_frames(
             let qo = mat_vec(g, &r, &o);
             let p = qo.map(|x| g.neg(x));
             changes.push(Pose { r, p });
-            com_shift.push((r, p));
         }
         // h = m c, Ī = I_c + m(|c|² 1 − c cᵀ)
         let h = [g.mul(m, c[0]), g.mul(m, c[1]), g.mul(m, c[2])];
@@ -300,7 +298,7 @@ fn body_frames(
         poses,
         inertias,
         axes,
-        com_shift,
+        changes,
     }
 }
 
@@ -402,10 +400,10 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
         if massless || m == g.zero() {
             continue;
         }
-        let c = match built.com_shift.get(i) {
-            Some((qt, p)) => {
-                let qc = mat_vec(g, qt, &c);
-                add(g, &qc, p)
+        let c = match built.changes.get(i) {
+            Some(change) => {
+                let rc = mat_vec(g, &change.r, &c);
+                add(g, &rc, &change.p)
             }
             None => c,
         };
