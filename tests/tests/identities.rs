@@ -172,6 +172,56 @@ fn mdot_equals_c_plus_c_transpose() {
     }
 }
 
+/// g(q) = ∂U/∂q: trees may generate g by a Newton–Euler pass at rest instead of the
+/// gradient of the potential energy, so the generated g is checked against the symbolic
+/// gradient of U (interpreter) and a central difference of the generated U.
+#[test]
+fn gravity_is_the_gradient_of_the_potential_energy() {
+    // Explicit-form models give g itself, with no potential energy.
+    for (h, mut sym) in bundled()
+        .into_iter()
+        .filter(|(_, s)| s.model.explicit_gravity.is_none())
+    {
+        let n = h.dof();
+        let potential = sym.model.potential;
+        let q_vars = sym.model.q.clone();
+        let gradient: Vec<_> = q_vars
+            .iter()
+            .map(|&qk| sym.model.graph.diff(potential, qk))
+            .collect();
+        let mut rng = Rng::new(16);
+        for _ in 0..STATES {
+            let (q, qd) = sym.random_state(&mut rng);
+            let mut g = vec![0.0; n];
+            h.gravity(&q, &mut g).unwrap();
+            let want = sym.eval(&gradient, &q, &qd, &qd, &qd);
+            let scale = 1.0 + max_abs(&want);
+            let step = 1e-6;
+            for k in 0..n {
+                let at = |s: f64| {
+                    let mut qs = q.clone();
+                    qs[k] += s;
+                    h.potential_energy(&qs).unwrap()
+                };
+                let fd = (at(step) - at(-step)) / (2.0 * step);
+                assert!(
+                    (g[k] - want[k]).abs() <= 1e-12 * scale,
+                    "{}: g{k} = {} but ∂U/∂q{k} = {}",
+                    h.name(),
+                    g[k],
+                    want[k]
+                );
+                assert!(
+                    (g[k] - fd).abs() <= 1e-6 * scale,
+                    "{}: g{k} = {} but the central difference of U is {fd}",
+                    h.name(),
+                    g[k]
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn coriolis_is_bilinear_symmetric_and_vanishes_at_rest() {
     for (h, sym) in bundled() {

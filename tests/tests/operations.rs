@@ -5,7 +5,8 @@
 //! The pins also fix which of its two projections the Coriolis matrix takes: forces carried
 //! up on the Panda (1397 operations against 1494 the other way), Jacobian columns carried
 //! down on the UR5 (780 against 836) and the PUMA 560 (762 against 831), so the identity and
-//! reference tests run both.
+//! reference tests run both. Likewise g: the Newton–Euler pass at rest on the Panda (160
+//! operations against 209 for the gradient of U), the gradient on the UR5 and the PUMA 560.
 
 /// (function, operations) of the Panda, the UR5 and the PUMA 560.
 const PINNED: [(&str, &[(&str, usize)]); 3] = [
@@ -14,7 +15,7 @@ const PINNED: [(&str, &[(&str, usize)]); 3] = [
         &[
             ("mass_matrix", 449),
             ("coriolis", 1397),
-            ("gravity", 209),
+            ("gravity", 160),
             ("tau", 1315),
             ("mass_and_bias", 1090),
             ("solve_mass", 231),

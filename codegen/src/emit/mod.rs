@@ -552,10 +552,12 @@ fn emit_with(
         let q = arg_name(&args, "q");
         let stmts = &b.stmts;
         let v = vector(&b.outputs);
-        let doc = format!(
-            " g(q) = ∂U/∂q from `potential` of `{src}`; {} operations.",
-            b.ops
-        );
+        let from = if d.gravity_by_newton_euler {
+            "by the Newton–Euler pass at rest"
+        } else {
+            "from `potential`"
+        };
+        let doc = format!(" g(q) = ∂U/∂q {from} of `{src}`; {} operations.", b.ops);
         fns.extend(quote! {
             #[doc = #doc]
             #[inline]

@@ -17,6 +17,9 @@ pub struct Dynamics {
     pub coriolis: Vec<NodeId>,
     /// g(q) = ∂U/∂q.
     pub gravity: Vec<NodeId>,
+    /// Whether `gravity` is the Newton–Euler pass of a tree at rest (fewer operations than
+    /// the gradient of U there) rather than the gradient of U.
+    pub gravity_by_newton_euler: bool,
     /// Input vector `v` of the fused inverse dynamics.
     pub v: Vec<VarId>,
     /// Input vector `a` of the fused inverse dynamics.
@@ -141,13 +144,23 @@ impl Model {
                 (christoffel, coriolis)
             }
         };
-        let gravity: Vec<NodeId> = match &self.explicit_gravity {
-            Some(given) => given.clone(),
-            None => self
-                .q
-                .iter()
-                .map(|&qk| g.diff(self.potential, qk))
-                .collect(),
+        let (gravity, gravity_by_newton_euler) = match &self.explicit_gravity {
+            Some(given) => (given.clone(), false),
+            None => {
+                let gradient: Vec<NodeId> = self
+                    .q
+                    .iter()
+                    .map(|&qk| g.diff(self.potential, qk))
+                    .collect();
+                match &tree {
+                    Some(tree) => {
+                        let chosen = tree.gravity(g, gradient.clone());
+                        let by_tree = chosen != gradient;
+                        (chosen, by_tree)
+                    }
+                    None => (gradient, false),
+                }
+            }
         };
         let tau = match &tree {
             Some(tree) if self.explicit_coriolis.is_none() => {
@@ -205,6 +218,7 @@ impl Model {
             christoffel,
             coriolis,
             gravity,
+            gravity_by_newton_euler,
             v,
             a,
             tau,

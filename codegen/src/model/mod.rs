@@ -31,6 +31,9 @@ pub trait TreeMechanics: std::fmt::Debug + Send + Sync {
     /// The ordinary Newton–Euler inverse dynamics τ = M(q) a + C(q, q̇) q̇ + g(q), whose
     /// velocity product V ×* I V needs two inertia products per body instead of four.
     fn rnea_ordinary(&self, g: &mut Graph, qd: &[NodeId], a: &[NodeId]) -> Vec<NodeId>;
+    /// g(q): `from_potential` (the gradient ∂U/∂q) or the Newton–Euler pass at q̇ = 0 and
+    /// q̈ = 0, whichever needs fewer run-time operations (the two are the same function).
+    fn gravity(&self, g: &mut Graph, from_potential: Vec<NodeId>) -> Vec<NodeId>;
     /// q̈ of M(q) q̈ + C(q, q̇) q̇ + g(q) = u by the articulated-body algorithm, and the
     /// articulated pivot of each coordinate.
     fn articulated(&self, g: &mut Graph, qd: &[NodeId], u: &[NodeId])

@@ -155,6 +155,12 @@ impl TreeMechanics for SpatialTree {
         cheaper(g, own, described, |t| t.clone())
     }
 
+    fn gravity(&self, g: &mut Graph, from_potential: Vec<NodeId>) -> Vec<NodeId> {
+        let zeros = vec![g.zero(); self.parent.len()];
+        let newton_euler = TreeMechanics::rnea(self, g, &zeros, &zeros, &zeros, true);
+        cheaper(g, newton_euler, Some(from_potential), |t| t.clone())
+    }
+
     fn articulated(
         &self,
         g: &mut Graph,
