@@ -459,3 +459,51 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     model.tree = Some(std::sync::Arc::new(spatial));
     model
 }
+
+// The rounded values of π and π/2 are the point: they are what descriptions write.
+#[cfg(test)]
+#[allow(clippy::approx_constant)]
+mod tests {
+    use super::snap_rotation;
+    use crate::tree::{rpy_to_matrix, Mat3};
+
+    fn entries(r: &Mat3) -> Vec<f64> {
+        r.iter().flatten().copied().collect()
+    }
+
+    /// π/2 and π written with a dozen digits become exact right angles: every entry is 0
+    /// or ±1 and moved by less than 1e-10.
+    #[test]
+    fn rounded_right_angles_of_a_dozen_digits_are_snapped() {
+        for rpy in [
+            [1.57079632679, 0.0, 0.0],
+            [-1.57079632679, 3.14159265359, 0.0],
+            [3.14159265359, 1.57079632679, 0.0],
+            [1.5707963267948966, 2.1343e-17, -1.1102e-16],
+        ] {
+            let r = rpy_to_matrix(rpy);
+            let s = snap_rotation(&r);
+            for (a, b) in entries(&s).iter().zip(entries(&r)) {
+                assert!(*a == 0.0 || a.abs() == 1.0, "{rpy:?}: {a}");
+                assert!((a - b).abs() < 1e-10, "{rpy:?}: {a} from {b}");
+            }
+        }
+    }
+
+    /// Angles further than 1e-10 from a right angle are read as written, as every other
+    /// reader of the file reads them: 3.141592654 (4.1e-10 from π), 1.5708 (3.7e-6 from
+    /// π/2), 3.14159, a roll of 1e-9 inside a pitch, and a general rotation.
+    #[test]
+    fn other_angles_are_kept_as_written() {
+        for rpy in [
+            [3.141592654, 0.0, 0.0],
+            [1.5708, 0.0, 0.0],
+            [0.0, 3.14159, 0.0],
+            [1e-9, 0.3, 0.0],
+            [0.3, 0.2, 0.1],
+        ] {
+            let r = rpy_to_matrix(rpy);
+            assert_eq!(snap_rotation(&r), r, "{rpy:?}");
+        }
+    }
+}
