@@ -30,7 +30,6 @@ const CASES: &[(&str, &str)] = &[
     ("negative_mass.urdf", "negative_mass.urdf:7:7: link \"l1\": <mass value=\"-1.0\">: mass must be non-negative"),
     ("infinite_mass.urdf", "infinite_mass.urdf:7:7: link \"l1\": <mass value=\"inf\">: numbers must be finite, found \"inf\""),
     ("not_psd.urdf", "not_psd.urdf:8:7: link \"l1\": <inertia>: inertia tensor is not positive semidefinite"),
-    ("triangle.urdf", "triangle.urdf:8:7: link \"l1\": <inertia>: inertia tensor violates the triangle inequality"),
     ("missing_izz.urdf", "missing_izz.urdf:8:7: link \"l1\": <inertia>: missing required attribute `izz`"),
 ];
 

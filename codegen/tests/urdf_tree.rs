@@ -169,3 +169,21 @@ fn quaternion_origins_of_urdf_1_1_are_accepted() {
     // 90° about z.
     assert!(close(r[0][1], -1.0) && close(r[1][0], 1.0), "{r:?}");
 }
+
+/// An inertia whose principal moments break the triangle inequality (0.1 + 0.1 < 0.3) is
+/// positive semidefinite and valid URDF: it is used as given. The joint turns about the
+/// default axis x, so M = Ixx + m·0.1² whatever q.
+#[test]
+fn inertias_that_break_the_triangle_inequality_are_used_as_given() {
+    let t = fixture("triangle.urdf");
+    let b = &t.bodies[0];
+    assert_eq!(
+        b.inertia.inertia,
+        [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.3]]
+    );
+    assert_eq!(b.joint.axis, [1.0, 0.0, 0.0]);
+    for q in [0.0, 0.7, -2.0] {
+        let m = crba(&t, &[q]).unwrap();
+        assert!(close(m[(0, 0)], 0.1 + 1.0 * 0.1 * 0.1), "M = {}", m[(0, 0)]);
+    }
+}

@@ -91,9 +91,15 @@ impl Inertia {
         [ev[0], ev[1], ev[2]]
     }
 
-    /// Checks physical consistency: finite numbers, mass ≥ 0, symmetric
-    /// positive-semidefinite rotational inertia whose principal moments
-    /// satisfy the triangle inequality (small relative tolerance).
+    /// Checks what the dynamics needs: finite numbers, mass ≥ 0, and a symmetric
+    /// positive-semidefinite rotational inertia (small relative tolerance), so that every
+    /// body adds a positive-semidefinite term to M(q).
+    ///
+    /// The triangle inequality of the principal moments, which a body of non-negative
+    /// density satisfies, is not required: the URDF specification does not ask for it,
+    /// and published descriptions break it (placeholder tensors such as every entry 1e-6
+    /// on links fixed to the base, camera and finger links of CAD exports). Such tensors
+    /// are used as given, as other readers of the files use them.
     pub fn validate(&self) -> Result<(), String> {
         if !self.mass.is_finite() {
             return Err(format!("mass must be finite, got {}", self.mass));
@@ -125,11 +131,6 @@ impl Inertia {
         if a < -tol {
             return Err(format!(
                 "inertia tensor is not positive semidefinite (principal moments {a:.6e}, {b:.6e}, {c:.6e})"
-            ));
-        }
-        if a + b < c - tol {
-            return Err(format!(
-                "inertia tensor violates the triangle inequality (principal moments {a:.6e} + {b:.6e} < {c:.6e})"
             ));
         }
         Ok(())
@@ -173,11 +174,16 @@ mod tests {
         assert!(Inertia::from_components(-1.0, [0.0; 3], [0.0; 6])
             .validate()
             .is_err());
+        // Principal moments 1 + 1 < 3 break the triangle inequality: accepted as given.
         assert!(
             Inertia::from_components(1.0, [0.0; 3], [1.0, 1.0, 3.0, 0.0, 0.0, 0.0])
                 .validate()
-                .is_err()
+                .is_ok()
         );
+        // Every entry 1e-6 (rank one, an eigenvalue of −2e-22 by round-off): accepted.
+        assert!(Inertia::from_components(1.0, [0.0; 3], [1e-6; 6])
+            .validate()
+            .is_ok());
         assert!(
             Inertia::from_components(1.0, [0.0; 3], [-1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
                 .validate()
