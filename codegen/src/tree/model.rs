@@ -152,7 +152,7 @@ impl RigidBodyTree {
     }
 
     /// Checks the invariants: parent index smaller than own index, unit
-    /// finite axes, rigid finite origins, physically valid inertias,
+    /// finite axes, rigid finite origins, valid inertias ([`Inertia::validate`]),
     /// ordered finite limits, no limits on continuous joints, finite gravity.
     pub fn validate(&self) -> Result<(), TreeError> {
         if !self.gravity.iter().all(|g| g.is_finite()) {
