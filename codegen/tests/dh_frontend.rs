@@ -63,10 +63,10 @@ fn inertias_that_break_the_triangle_inequality_are_accepted() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let elbow = t.bodies.iter().find(|b| b.joint.name == "elbow").unwrap();
-    let diag = [0, 1, 2].map(|k| elbow.inertia.inertia[k][k]);
-    let mut sorted = diag;
-    sorted.sort_by(f64::total_cmp);
-    assert_eq!(sorted, [1.0, 1.0, 3.0]);
+    let moments = elbow.inertia.principal_moments();
+    for (got, want) in moments.iter().zip([1.0, 1.0, 3.0]) {
+        assert!((got - want).abs() < 1e-12, "{moments:?}");
+    }
 }
 
 fn err_of(text: &str) -> String {
