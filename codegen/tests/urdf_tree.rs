@@ -187,3 +187,69 @@ fn inertias_that_break_the_triangle_inequality_are_used_as_given() {
         assert!(close(m[(0, 0)], 0.1 + 1.0 * 0.1 * 0.1), "M = {}", m[(0, 0)]);
     }
 }
+
+/// A pendulum of two point masses in the x–z plane whose second joint mimics the first,
+/// θ₂ = a θ₁ + b: the reduced dynamics from the kinematics directly. With φ = (1 + a) θ₁ + b
+/// the second mass is at p₁ + l₂ (−sin φ, 0, −cos φ), so
+/// M = m₁ l₁² + m₂ (l₁² + (1 + a)² l₂² + 2 (1 + a) l₁ l₂ cos θ₂),
+/// g = 9.81 ((m₁ + m₂) l₁ sin θ₁ + m₂ l₂ (1 + a) sin φ) and C q̇ = ½ M′ θ̇₁².
+#[test]
+fn a_mimic_joint_moves_with_its_source_coordinate() {
+    let (m1, m2, l1, l2, a, b) = (1.5, 0.7, 0.6, 0.4, -1.7, 0.3);
+    let text = format!(
+        r#"<robot name="coupled">
+  <link name="base"/>
+  <link name="one"><inertial><origin xyz="0 0 -{l1}"/><mass value="{m1}"/>
+    <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+  <link name="two"><inertial><origin xyz="0 0 -{l2}"/><mass value="{m2}"/>
+    <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+  <joint name="first" type="continuous">
+    <parent link="base"/><child link="one"/><axis xyz="0 1 0"/>
+  </joint>
+  <joint name="second" type="continuous">
+    <parent link="one"/><child link="two"/><origin xyz="0 0 -{l1}"/><axis xyz="0 1 0"/>
+    <mimic joint="first" multiplier="{a}" offset="{b}"/>
+  </joint>
+</robot>"#
+    );
+    let t = parse_urdf(&text, "coupled.urdf").unwrap();
+    assert_eq!((t.bodies.len(), t.dof()), (2, 1));
+    for k in 0..20 {
+        let th = -3.0 + 0.31 * k as f64;
+        let thd = 1.3 - 0.17 * k as f64;
+        let t2 = a * th + b;
+        let phi = th + t2;
+        let m = m1 * l1 * l1
+            + m2 * (l1 * l1 + (1.0 + a).powi(2) * l2 * l2)
+            + 2.0 * m2 * (1.0 + a) * l1 * l2 * t2.cos();
+        let dm = -2.0 * m2 * (1.0 + a) * l1 * l2 * a * t2.sin();
+        let g = 9.81 * ((m1 + m2) * l1 * th.sin() + m2 * l2 * (1.0 + a) * phi.sin());
+        let scale = m.abs() + g.abs();
+        assert!((crba(&t, &[th]).unwrap()[(0, 0)] - m).abs() < 1e-12 * scale);
+        assert!((gravity_vector(&t, &[th]).unwrap()[0] - g).abs() < 1e-12 * scale);
+        let cqd = rnea(&t, &[th], &[thd], &[0.0]).unwrap()[0] - g;
+        assert!(
+            (cqd - 0.5 * dm * thd * thd).abs() < 1e-12 * scale,
+            "C q̇ at {th}"
+        );
+        let qdd = 0.8 - 0.1 * k as f64;
+        let tau = rnea(&t, &[th], &[thd], &[qdd]).unwrap()[0];
+        assert!((tau - (m * qdd + 0.5 * dm * thd * thd + g)).abs() < 1e-12 * scale);
+    }
+}
+
+/// A `<mimic>` on a fixed joint has no effect: the tree is the one without the element.
+#[test]
+fn a_mimic_element_on_a_fixed_joint_is_ignored() {
+    let path = format!(
+        "{}/tests/fixtures/urdf/mimic_on_fixed.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let with = fixture("mimic_on_fixed.urdf");
+    assert_eq!((with.bodies.len(), with.dof()), (2, 2));
+    assert!(!with.has_mimic());
+    let without = text.replace(r#"<mimic joint="j1" multiplier="-1"/>"#, "");
+    assert_ne!(without, text);
+    assert_same_tree(&with, &parse_urdf(&without, "plain.urdf").unwrap());
+}

@@ -29,6 +29,7 @@
 //! | joint origins with rpy, axes along x, y, −z, skewed | `xarm7_friction.urdf` |
 //! | body frames of the generator's choosing (no axis along a coordinate axis, origin rotations and inertial frames of no right angle, a skew prismatic axis, a branch, joint-angle offsets) | `skew_tree.urdf`, `xarm7_friction.urdf` |
 //! | branched tree | `branched_slider.urdf` |
+//! | mimic joints (`<mimic>`: reversed axis, multiplier and offset, a mimic of a mimic, a source declared later, friction on a mimic joint) | `mimic_gripper.urdf` |
 //! | DH table (modified convention, offsets, tilted gravity) | `scara.dh.toml` |
 //! | one coordinate, functions that read no `q` (`_q`) | `slider1.urdf`, `pendulum_mgl98.toml` |
 //! | `sqrt`, `tan`, negative powers, quotient with empty numerator (`1.0 / t`), denominator of several factors | `exotic.toml` |
@@ -66,6 +67,7 @@ fn text(module: &str) -> &'static str {
         "explicit_arm" => include_str!(concat!(env!("OUT_DIR"), "/explicit_arm.rs")),
         "no_parameters" => include_str!(concat!(env!("OUT_DIR"), "/no_parameters.rs")),
         "pendulum_mgl98" => include_str!(concat!(env!("OUT_DIR"), "/pendulum_mgl98.rs")),
+        "mimic_gripper" => include_str!(concat!(env!("OUT_DIR"), "/mimic_gripper.rs")),
         other => panic!("no fixture module {other}"),
     }
 }
@@ -125,6 +127,14 @@ fn emitted_text_covers_every_feature() {
     lacks("xarm7_friction", "CAMERA");
     lacks("xarm7_friction", "TOOL_FLANGE");
     has("branched_slider", "[\"turn\", \"slide\", \"flap\"]");
+    // Mimic joints: only the free joints are coordinates; the tilt (x = −0.5 q + 0.2) and
+    // the thumb (x = 2.5 q + 0.1) enter through their coupling.
+    has(
+        "mimic_gripper",
+        "[\"shoulder\", \"elbow\", \"finger_left\"]",
+    );
+    has("mimic_gripper", "= -0.5 * elbow + 0.2;");
+    has("mimic_gripper", "= 2.5 * finger_left + 0.1;");
     // One coordinate, unread arguments.
     has("slider1", "pub const N: usize = 1;");
     has("slider1", "fn mass_matrix(&self, _q: &SVector<f64, N>)");
@@ -322,22 +332,26 @@ fn trees() -> Vec<(&'static dyn DynModel, String, RigidBodyTree, Symbolic)> {
         .collect()
 }
 
-/// Friction of the reference tree's joints: damping·q̇ + friction·sign(q̇), sign(0) = 0.
+/// Friction of the reference tree's joints on the coordinates: damping·ẋ + friction·sign(ẋ)
+/// at every joint (sign(0) = 0), with ẋ the joint's rate (a mimic joint's is a·q̇ of the
+/// coordinate it follows), brought onto the coordinates by virtual work.
 fn tree_friction(tree: &RigidBodyTree, qd: &[f64]) -> Vec<f64> {
-    tree.bodies
+    let per_joint: Vec<f64> = tree
+        .bodies
         .iter()
-        .zip(qd)
-        .map(|(b, &v)| {
+        .zip(tree.joint_rates(qd))
+        .map(|(b, v)| {
             let sign = if v == 0.0 { 0.0 } else { v.signum() };
             b.joint.damping * v + b.joint.friction * sign
         })
-        .collect()
+        .collect();
+    tree.coordinate_forces(&per_joint)
 }
 
 #[test]
 fn tree_fixtures_equal_the_reference_rnea_and_crba_with_friction() {
     let trees = trees();
-    assert_eq!(trees.len(), 6, "URDF and DH fixtures");
+    assert_eq!(trees.len(), 7, "URDF and DH fixtures");
     for (h, file, tree, sym) in trees {
         let n = h.dof();
         let mut rng = Rng::new(43);
@@ -514,5 +528,69 @@ fn a_closed_loop_plant_loses_exactly_the_friction_work() {
     assert!(
         (gain - (work - loss)).abs() < 1e-5 * loss,
         "ΔE = {gain}, actuator work {work} − friction work {loss}"
+    );
+}
+
+/// A tree with mimic joints: the coordinates are the free joints only, the generated C is
+/// the Christoffel matrix of the generated M (Ṁ = C + Cᵀ against a central difference of M
+/// along q̇), and the friction of the mimic joints acts on the coordinates they follow
+/// (a²·damping, |a|·friction), as the reference's per-joint friction brought onto the
+/// coordinates by virtual work says.
+#[test]
+fn mimic_joints_reduce_to_the_coordinates_they_follow() {
+    let (h, _, tree, sym) = trees()
+        .into_iter()
+        .find(|(_, f, _, _)| f == "mimic_gripper.urdf")
+        .expect("mimic fixture");
+    let names: Vec<&str> = (0..h.dof())
+        .map(|i| h.coordinate(i).unwrap().name)
+        .collect();
+    assert_eq!(names, ["shoulder", "elbow", "finger_left"]);
+    assert_eq!((tree.bodies.len(), tree.dof()), (6, 3));
+    let text = text("mimic_gripper");
+    assert!(!text.contains("fn forward_dynamics_articulated"));
+    let n = h.dof();
+    let mut rng = Rng::new(5);
+    for _ in 0..STATES {
+        let (q, qd) = sym.random_state(&mut rng);
+        let mut c = vec![0.0; n * n];
+        h.coriolis(&q, &qd, &mut c).unwrap();
+        let step = 1e-6;
+        let shifted = |s: f64| {
+            let qs: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + s * b).collect();
+            let mut m = vec![0.0; n * n];
+            h.mass_matrix(&qs, &mut m).unwrap();
+            m
+        };
+        let (mp, mm) = (shifted(step), shifted(-step));
+        for i in 0..n {
+            for j in 0..n {
+                let mdot = (mp[i * n + j] - mm[i * n + j]) / (2.0 * step);
+                let cc = c[i * n + j] + c[j * n + i];
+                assert!(
+                    (mdot - cc).abs() < 1e-7,
+                    "Ṁ[{i}][{j}] = {mdot}, C + Cᵀ = {cc}"
+                );
+            }
+        }
+    }
+    // Coordinate friction: elbow gets 0.25·0.05 of the tilt's damping and 0.5·0.02 of its
+    // friction; finger_left gets the right finger's 0.4 and 0.05 (multiplier 1).
+    let coords = &sym.model.coordinates;
+    let viscous: Vec<f64> = coords.iter().map(|c| c.viscous).collect();
+    let coulomb: Vec<f64> = coords.iter().map(|c| c.coulomb).collect();
+    assert_close(
+        "viscous",
+        "mimic_gripper.urdf",
+        &viscous,
+        &[0.2, 0.0125, 0.7],
+        1e-15,
+    );
+    assert_close(
+        "Coulomb",
+        "mimic_gripper.urdf",
+        &coulomb,
+        &[0.0, 0.01, 0.15],
+        1e-15,
     );
 }

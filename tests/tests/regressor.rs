@@ -299,6 +299,8 @@ fn fixtures_satisfy_the_identities() {
     check_identities(&g::slider1::HANDLE.0, 13);
     check_identities(&g::chain4::HANDLE.0, 14);
     check_identities(&g::skew_tree::HANDLE.0, 15);
+    // Mimic joints: Y of the free coordinates, with the mimic joints' friction folded in.
+    check_identities(&g::mimic_gripper::HANDLE.0, 16);
 }
 
 /// Ex. 14.7: unknown {m2, I2, lc2} gives θ = [m2, m2 lc2, m2 lc2² + I2] (here in the

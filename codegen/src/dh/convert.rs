@@ -234,6 +234,7 @@ pub(crate) fn to_tree(text: &str, file: &str, f: &DhFile) -> Res<RigidBodyTree> 
                 limits: r.limits,
                 damping: 0.0,
                 friction: 0.0,
+                mimic: None,
             },
             inertia,
             frames: Vec::new(),

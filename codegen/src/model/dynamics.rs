@@ -234,8 +234,8 @@ impl Model {
     }
 
     /// Adds to `d` (from [`Model::dynamics`] of this model) the forward dynamics by the
-    /// articulated-body algorithm, for tree models whose C is the tree's own (others are
-    /// left without). Returns whether it was added.
+    /// articulated-body algorithm, for tree models whose C is the tree's own and that have
+    /// no mimic joints (others are left without). Returns whether it was added.
     pub fn add_articulated(&mut self, d: &mut Dynamics) -> bool {
         let Some(tree) = self.tree.clone() else {
             return false;
@@ -246,7 +246,9 @@ impl Model {
         let g = &mut self.graph;
         let qd: Vec<NodeId> = self.qd.iter().map(|&v| g.var_node(v)).collect();
         let u: Vec<NodeId> = d.a.iter().map(|&v| g.var_node(v)).collect();
-        let (qdd, pivots) = tree.articulated(g, &qd, &u);
+        let Some((qdd, pivots)) = tree.articulated(g, &qd, &u) else {
+            return false;
+        };
         d.articulated = Some(Articulated { qdd, pivots });
         true
     }

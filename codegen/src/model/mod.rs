@@ -35,9 +35,14 @@ pub trait TreeMechanics: std::fmt::Debug + Send + Sync {
     /// q̈ = 0, whichever needs fewer run-time operations (the two are the same function).
     fn gravity(&self, g: &mut Graph, from_potential: Vec<NodeId>) -> Vec<NodeId>;
     /// q̈ of M(q) q̈ + C(q, q̇) q̇ + g(q) = u by the articulated-body algorithm, and the
-    /// articulated pivot of each coordinate.
-    fn articulated(&self, g: &mut Graph, qd: &[NodeId], u: &[NodeId])
-        -> (Vec<NodeId>, Vec<NodeId>);
+    /// articulated pivot of each coordinate; `None` for a tree with mimic joints, whose
+    /// coupled coordinates the algorithm cannot take.
+    fn articulated(
+        &self,
+        g: &mut Graph,
+        qd: &[NodeId],
+        u: &[NodeId],
+    ) -> Option<(Vec<NodeId>, Vec<NodeId>)>;
     /// The standard inertial and friction parameters of the unknown bodies and the
     /// dynamics as linear forms in them; returns the unknown body names too.
     fn standard_forms(

@@ -19,6 +19,7 @@
 //! by the articulated-body algorithm is built on request (module `articulated`).
 
 mod articulated;
+mod coupling;
 mod frames;
 mod regressor;
 pub mod spatial;
@@ -344,30 +345,50 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
         ));
     }
 
-    let coordinates: Vec<Coordinate> = tree
-        .bodies
-        .iter()
-        .map(|b| {
-            let kind = if b.joint.kind.is_rotational() {
-                CoordinateKind::Revolute
-            } else {
-                CoordinateKind::Prismatic
-            };
-            let mut c = Coordinate::new(&b.joint.name, kind);
-            c.limits = if b.joint.kind == JointKind::Continuous {
-                None
-            } else {
-                b.joint.limits
-            };
-            c.viscous = b.joint.damping;
-            c.coulomb = b.joint.friction;
-            c
-        })
-        .collect();
+    // One coordinate per free joint; a mimic joint's friction acts on its source's
+    // coordinate: with x = a q + b, the virtual work a·(d ẋ + f sign ẋ) is
+    // a² d q̇ + |a| f sign q̇.
+    let coupling = tree.coupling();
+    let mut coordinates: Vec<Coordinate> = Vec::with_capacity(tree.dof());
+    for b in tree.bodies.iter().filter(|b| b.joint.mimic.is_none()) {
+        let kind = if b.joint.kind.is_rotational() {
+            CoordinateKind::Revolute
+        } else {
+            CoordinateKind::Prismatic
+        };
+        let mut c = Coordinate::new(&b.joint.name, kind);
+        c.limits = if b.joint.kind == JointKind::Continuous {
+            None
+        } else {
+            b.joint.limits
+        };
+        c.viscous = b.joint.damping;
+        c.coulomb = b.joint.friction;
+        coordinates.push(c);
+    }
+    let mut followers: Vec<Vec<(String, f64)>> = vec![Vec::new(); coordinates.len()];
+    for (b, &(k, a, _)) in tree.bodies.iter().zip(&coupling) {
+        if b.joint.mimic.is_some() {
+            coordinates[k].viscous += a * a * b.joint.damping;
+            coordinates[k].coulomb += a.abs() * b.joint.friction;
+            followers[k].push((b.joint.name.clone(), a));
+        }
+    }
     let mut model = Model::new(&tree.name, source, graph, coordinates);
     let g = &mut model.graph;
     let n = tree.bodies.len();
-    let q: Vec<NodeId> = model.q.iter().map(|&v| g.var_node(v)).collect();
+    // Every body's joint position: its coordinate, or a q_k + b for a mimic joint.
+    let q: Vec<NodeId> = coupling
+        .iter()
+        .map(|&(k, a, b)| {
+            let qk = g.var_node(model.q[k]);
+            if (a, b) == (1.0, 0.0) {
+                qk
+            } else {
+                g.sum_scaled(b, &[(qk, a)])
+            }
+        })
+        .collect();
 
     // Pose of every body in its parent's frame, and spatial inertias in body frames: the
     // description's frames, and also frames chosen for sparse transforms when a joint axis
@@ -423,18 +444,38 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     let bodies: Vec<spatial::BodyData> = tree
         .bodies
         .iter()
-        .map(|b| spatial::BodyData {
-            name: b.name.clone(),
-            merged: b.frames.iter().map(|f| f.name.clone()).collect(),
-            joint: b.joint.name.clone(),
-            mass: b.inertia.mass,
-            com: b.inertia.com,
-            inertia: b.inertia.inertia,
-            viscous: b.joint.damping,
-            coulomb: b.joint.friction,
+        .zip(&coupling)
+        .map(|(b, &(k, _, _))| {
+            let free = b.joint.mimic.is_none();
+            spatial::BodyData {
+                name: b.name.clone(),
+                merged: b.frames.iter().map(|f| f.name.clone()).collect(),
+                joint: b.joint.name.clone(),
+                mass: b.inertia.mass,
+                com: b.inertia.com,
+                inertia: b.inertia.inertia,
+                viscous: if free {
+                    model.coordinates[k].viscous
+                } else {
+                    0.0
+                },
+                coulomb: if free {
+                    model.coordinates[k].coulomb
+                } else {
+                    0.0
+                },
+                followers: if free {
+                    followers[k].clone()
+                } else {
+                    Vec::new()
+                },
+            }
         })
         .collect();
     let parent: Vec<Option<usize>> = tree.bodies.iter().map(|b| b.parent).collect();
+    let free: Vec<usize> = (0..n)
+        .filter(|&i| tree.bodies[i].joint.mimic.is_none())
+        .collect();
     let tree_of = |b: BodyFrames, described: Option<Box<SpatialTree>>| SpatialTree {
         parent: parent.clone(),
         pose: b.poses,
@@ -444,6 +485,8 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
         gravity: tree.gravity,
         bodies: bodies.clone(),
         described,
+        coupling: coupling.iter().map(|&(k, a, _)| (k, a)).collect(),
+        free: free.clone(),
     };
     let described = described.map(|d| Box::new(tree_of(d, None)));
     let spatial = tree_of(built, described);
@@ -451,6 +494,8 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     let own = spatial.mass_matrix(g);
     let described = spatial.described.as_ref().map(|d| d.mass_matrix(g));
     let mass = frames::cheaper(g, own, described, |m| m.clone());
+    let mass = spatial.coordinate_matrix(g, &mass);
+    let n = tree.dof();
     for b in 0..n {
         for a in 0..=b {
             model.set_mass(a, b, mass[a * n + b]);

@@ -125,9 +125,11 @@ impl SpatialTree {
 /// is kept (joint-space results do not depend on the frames).
 impl TreeMechanics for SpatialTree {
     fn coriolis_columns(&self, g: &mut Graph, qd: &[NodeId]) -> Vec<Vec<NodeId>> {
-        let own = SpatialTree::coriolis_columns(self, g, qd);
-        let described = self.described.as_ref().map(|d| d.coriolis_columns(g, qd));
-        cheaper(g, own, described, |c| c.concat())
+        let xd = self.joint_rates(g, qd);
+        let own = SpatialTree::coriolis_columns(self, g, &xd);
+        let described = self.described.as_ref().map(|d| d.coriolis_columns(g, &xd));
+        let columns = cheaper(g, own, described, |c| c.concat());
+        self.coordinate_columns(g, columns)
     }
 
     fn rnea(
@@ -138,25 +140,33 @@ impl TreeMechanics for SpatialTree {
         a: &[NodeId],
         with_gravity: bool,
     ) -> Vec<NodeId> {
-        let own = SpatialTree::rnea(self, g, qd, v, a, with_gravity);
+        let (qd, v, a) = (
+            self.joint_rates(g, qd),
+            self.joint_rates(g, v),
+            self.joint_rates(g, a),
+        );
+        let own = SpatialTree::rnea(self, g, &qd, &v, &a, with_gravity);
         let described = self
             .described
             .as_ref()
-            .map(|d| SpatialTree::rnea(d, g, qd, v, a, with_gravity));
-        cheaper(g, own, described, |t| t.clone())
+            .map(|d| SpatialTree::rnea(d, g, &qd, &v, &a, with_gravity));
+        let tau = cheaper(g, own, described, |t| t.clone());
+        self.coordinate_forces(g, &tau)
     }
 
     fn rnea_ordinary(&self, g: &mut Graph, qd: &[NodeId], a: &[NodeId]) -> Vec<NodeId> {
-        let own = SpatialTree::rnea_ordinary(self, g, qd, a);
+        let (qd, a) = (self.joint_rates(g, qd), self.joint_rates(g, a));
+        let own = SpatialTree::rnea_ordinary(self, g, &qd, &a);
         let described = self
             .described
             .as_ref()
-            .map(|d| SpatialTree::rnea_ordinary(d, g, qd, a));
-        cheaper(g, own, described, |t| t.clone())
+            .map(|d| SpatialTree::rnea_ordinary(d, g, &qd, &a));
+        let tau = cheaper(g, own, described, |t| t.clone());
+        self.coordinate_forces(g, &tau)
     }
 
     fn gravity(&self, g: &mut Graph, from_potential: Vec<NodeId>) -> Vec<NodeId> {
-        let zeros = vec![g.zero(); self.parent.len()];
+        let zeros = vec![g.zero(); self.coordinates()];
         let newton_euler = TreeMechanics::rnea(self, g, &zeros, &zeros, &zeros, true);
         cheaper(g, newton_euler, Some(from_potential), |t| t.clone())
     }
@@ -166,13 +176,18 @@ impl TreeMechanics for SpatialTree {
         g: &mut Graph,
         qd: &[NodeId],
         u: &[NodeId],
-    ) -> (Vec<NodeId>, Vec<NodeId>) {
+    ) -> Option<(Vec<NodeId>, Vec<NodeId>)> {
+        if self.is_coupled() {
+            return None;
+        }
         let own = SpatialTree::articulated(self, g, qd, u);
         let described = self
             .described
             .as_ref()
             .map(|d| SpatialTree::articulated(d, g, qd, u));
-        cheaper(g, own, described, |(x, p)| [x.as_slice(), p].concat())
+        Some(cheaper(g, own, described, |(x, p)| {
+            [x.as_slice(), p].concat()
+        }))
     }
 
     fn standard_forms(
@@ -258,12 +273,16 @@ impl TreeMechanics for SpatialTree {
                 if value != 0.0 {
                     columns.push((j, c));
                     let joint = &b.joint;
+                    let field = if c == 10 { "damping" } else { "friction" };
+                    // A mimic joint's friction acts on this coordinate (see `coupling`).
+                    let mut formula = format!("{joint}.{field}");
+                    for (f, a) in &b.followers {
+                        let k = if c == 10 { a * a } else { a.abs() };
+                        formula.push_str(&format!(" + {k}*{f}.{field}"));
+                    }
                     standard.push(StandardParameter {
                         name: format!("{joint}_{what}"),
-                        formula: format!(
-                            "{joint}.{}",
-                            if c == 10 { "damping" } else { "friction" }
-                        ),
+                        formula,
                         value,
                     });
                 }
@@ -281,32 +300,43 @@ impl TreeMechanics for SpatialTree {
             nodes(g, &request.a),
         );
         let (qdd, sgn) = (nodes(g, &request.qdd), nodes(g, &request.sgn));
+        let (xd, xv, xa, xdd) = (
+            self.joint_rates(g, &qd),
+            self.joint_rates(g, &v),
+            self.joint_rates(g, &a),
+            self.joint_rates(g, &qdd),
+        );
         let zeros = vec![g.zero(); n];
-        let motion = self.kinematics(g, &qd, &v, &a, true);
+        let motion = self.kinematics(g, &xd, &xv, &xa, true);
         let phi = self.inertial_form(g, &xi, &motion, &unknown, &columns);
-        let motion = self.kinematics(g, &qd, &qd, &qdd, true);
-        let mut y = self.inertial_form(g, &xi, &motion, &unknown, &columns);
+        let phi = self.coordinate_form(g, phi);
+        let motion = self.kinematics(g, &xd, &xd, &xdd, true);
+        let y = self.inertial_form(g, &xi, &motion, &unknown, &columns);
+        let mut y = self.coordinate_form(g, y);
         let motion = self.kinematics(g, &zeros, &zeros, &zeros, true);
         let gravity = self.inertial_form(g, &xi, &motion, &unknown, &columns);
-        // Friction: the coefficient of joint j's own parameters is q̇_j or sign(q̇_j); the
-        // friction of known joints is nominal.
+        let gravity = self.coordinate_form(g, gravity);
+        // Friction: the coefficient of coordinate k's own parameters is q̇_k or sign(q̇_k);
+        // the friction of coordinates whose body is known is nominal.
+        let r = self.coordinates();
         let mut friction = LinearForm {
-            nominal: vec![g.zero(); n],
-            coeffs: vec![vec![g.zero(); columns.len()]; n],
+            nominal: vec![g.zero(); r],
+            coeffs: vec![vec![g.zero(); columns.len()]; r],
         };
         for (s, &(j, c)) in columns.iter().enumerate() {
             if c >= 10 {
-                friction.coeffs[j][s] = if c == 10 { qd[j] } else { sgn[j] };
+                let k = self.coupling[j].0;
+                friction.coeffs[k][s] = if c == 10 { qd[k] } else { sgn[k] };
             }
         }
-        for j in 0..n {
-            if !unknown[j] {
-                let fv = g.mul(viscous[j], qd[j]);
-                let fc = g.mul(coulomb[j], sgn[j]);
-                friction.nominal[j] = g.add(fv, fc);
+        for (j, &(k, _)) in self.coupling.iter().enumerate() {
+            if !unknown[j] && self.free[k] == j {
+                let fv = g.mul(viscous[k], qd[k]);
+                let fc = g.mul(coulomb[k], sgn[k]);
+                friction.nominal[k] = g.add(fv, fc);
             }
         }
-        for k in 0..n {
+        for k in 0..r {
             y.nominal[k] = g.add(y.nominal[k], friction.nominal[k]);
             for s in 0..columns.len() {
                 y.coeffs[k][s] = g.add(y.coeffs[k][s], friction.coeffs[k][s]);

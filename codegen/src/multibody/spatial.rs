@@ -263,6 +263,11 @@ pub struct SpatialTree {
     /// the description's frames, for the regressor: there the unit inertia of each
     /// standard parameter is sparse.
     pub(crate) described: Option<Box<SpatialTree>>,
+    /// For each body, the coordinate its joint moves with and the factor: x_i = a_i q_k
+    /// (+ a constant folded into the poses); `(i, 1)` for every body without mimic joints.
+    pub(crate) coupling: Vec<(usize, f64)>,
+    /// The body of each coordinate's free joint.
+    pub(crate) free: Vec<usize>,
 }
 
 /// A body's description data: names, inertia about its centre of mass and joint friction.
@@ -280,10 +285,13 @@ pub(crate) struct BodyData {
     pub com: [f64; 3],
     /// Inertia tensor about the centre of mass, in the body frame.
     pub inertia: [[f64; 3]; 3],
-    /// Viscous friction of the joint.
+    /// Viscous friction of the coordinate the joint drives, including that of the joints
+    /// that mimic it (0 for a mimic joint, whose friction is its source's).
     pub viscous: f64,
-    /// Coulomb friction of the joint.
+    /// Coulomb friction of the coordinate, likewise.
     pub coulomb: f64,
+    /// The joints that mimic this one, with their multipliers.
+    pub followers: Vec<(String, f64)>,
 }
 
 impl SpatialTree {

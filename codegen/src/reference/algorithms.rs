@@ -85,7 +85,15 @@ pub fn rnea(
     check_len(tree, "q", q)?;
     check_len(tree, "qd", qd)?;
     check_len(tree, "qdd", qdd)?;
-    Ok(rnea_with(&body_models(tree), tree.gravity, q, qd, qdd))
+    // Over the bodies' joints, then onto the coordinates (mimic joints: τ_q = Gᵀ τ_x).
+    let tau = rnea_with(
+        &body_models(tree),
+        tree.gravity,
+        &tree.joint_positions(q),
+        &tree.joint_rates(qd),
+        &tree.joint_rates(qdd),
+    );
+    Ok(tree.coordinate_forces(&tau))
 }
 
 /// The RNEA over given body models.
@@ -158,14 +166,19 @@ pub fn regressor(
         h: Vector3::zeros(),
         ibar: Matrix3::zeros(),
     };
-    let mut y = DMatrix::zeros(n, 10 * n);
+    let (q, qd, qdd) = (
+        &tree.joint_positions(q),
+        &tree.joint_rates(qd),
+        &tree.joint_rates(qdd),
+    );
+    let mut y = DMatrix::zeros(tree.dof(), 10 * n);
     for j in 0..n {
         for c in 0..10 {
             for (i, m) in models.iter_mut().enumerate() {
                 m.inertia = if i == j { unit_inertia(c) } else { zero };
             }
             let col = rnea_with(&models, tree.gravity, q, qd, qdd);
-            for (k, x) in col.into_iter().enumerate() {
+            for (k, x) in tree.coordinate_forces(&col).into_iter().enumerate() {
                 y[(k, 10 * j + c)] = x;
             }
         }
@@ -211,9 +224,10 @@ pub fn coriolis_vector(
     Ok(with_velocity.iter().zip(&g).map(|(a, b)| a - b).collect())
 }
 
-/// Joint-space inertia matrix `M(q)` by the CRBA.
+/// Joint-space inertia matrix `M(q)` by the CRBA (with mimic joints, Gᵀ M_x G).
 pub fn crba(tree: &RigidBodyTree, q: &[f64]) -> Result<DMatrix<f64>, ReferenceError> {
     check_len(tree, "q", q)?;
+    let q = &tree.joint_positions(q);
     let models = body_models(tree);
     let n = models.len();
     let x_up: Vec<Plucker> = models
@@ -244,7 +258,17 @@ pub fn crba(tree: &RigidBodyTree, q: &[f64]) -> Result<DMatrix<f64>, ReferenceEr
             mass[(j, i)] = value;
         }
     }
-    Ok(mass)
+    if !tree.has_mimic() {
+        return Ok(mass);
+    }
+    let coupling = tree.coupling();
+    let mut reduced = DMatrix::zeros(tree.dof(), tree.dof());
+    for (i, &(k, a, _)) in coupling.iter().enumerate() {
+        for (j, &(l, b, _)) in coupling.iter().enumerate() {
+            reduced[(k, l)] += a * b * mass[(i, j)];
+        }
+    }
+    Ok(reduced)
 }
 
 #[cfg(test)]
@@ -266,6 +290,7 @@ mod tests {
                     limits: None,
                     damping: 0.0,
                     friction: 0.0,
+                    mimic: None,
                 },
                 inertia: Inertia::from_components(2.0, [0.0, 0.0, -0.5], [0.0; 6]),
                 frames: vec![],

@@ -1,7 +1,7 @@
 //! Builds a [`RigidBodyTree`] from links and joints, merging fixed joints.
 
 use super::inertia::Inertia;
-use super::model::{Body, FixedFrame, Joint, JointKind, RigidBodyTree, TreeError};
+use super::model::{Body, FixedFrame, Joint, JointKind, Mimic, RigidBodyTree, TreeError};
 use super::transform::{Transform, Vec3};
 
 /// A link as described in a file.
@@ -43,6 +43,9 @@ pub struct JointSpec {
     pub damping: f64,
     /// Coulomb friction level, ≥ 0.
     pub friction: f64,
+    /// `(j, multiplier, offset)` when this joint mimics joint `j` of
+    /// [`TreeBuilder::joints`]: its position is `multiplier · q_j + offset`.
+    pub mimic: Option<(usize, f64, f64)>,
 }
 
 /// Links and joints in file order, to be turned into a [`RigidBodyTree`].
@@ -116,6 +119,7 @@ impl TreeBuilder {
         };
 
         let mut bodies: Vec<Body> = Vec::new();
+        let mut body_of: Vec<Option<usize>> = vec![None; self.joints.len()];
         let mut visited = vec![false; n];
         visited[root] = true;
         let mut stack: Vec<(usize, Attach)> = Vec::new();
@@ -155,6 +159,7 @@ impl TreeBuilder {
                 }
                 JointSpecKind::Movable(kind) => {
                     let index = bodies.len();
+                    body_of[j] = Some(index);
                     bodies.push(Body {
                         name: link.name.clone(),
                         parent: at.body,
@@ -166,6 +171,7 @@ impl TreeBuilder {
                             limits: joint.limits,
                             damping: joint.damping,
                             friction: joint.friction,
+                            mimic: None,
                         },
                         inertia: link.inertia,
                         frames: Vec::new(),
@@ -186,6 +192,60 @@ impl TreeBuilder {
                 self.links[l].name, self.links[root].name
             )));
         }
+        self.resolve_mimics(&mut bodies, &body_of)?;
         RigidBodyTree::new(self.name.clone(), bodies, self.gravity)
+    }
+
+    /// Couples every mimic joint to the free joint at the end of its chain of mimics,
+    /// composing multipliers and offsets (q = a·p + b with p = c·r + d is a·c·r + a·d + b).
+    fn resolve_mimics(
+        &self,
+        bodies: &mut [Body],
+        body_of: &[Option<usize>],
+    ) -> Result<(), TreeError> {
+        for (j, joint) in self.joints.iter().enumerate() {
+            let Some(body) = body_of[j] else {
+                if joint.mimic.is_some() {
+                    return Err(err(format!(
+                        "joint \"{}\" is fixed and cannot mimic another joint",
+                        joint.name
+                    )));
+                }
+                continue;
+            };
+            let Some(first) = joint.mimic else { continue };
+            let (mut source, mut a, mut b) = first;
+            let mut seen = vec![j];
+            while let Some((next, c, d)) = self.joints.get(source).and_then(|s| s.mimic) {
+                if seen.contains(&source) {
+                    return Err(err(format!(
+                        "joint \"{}\" is in a cycle of mimic joints",
+                        joint.name
+                    )));
+                }
+                seen.push(source);
+                b += a * d;
+                a *= c;
+                source = next;
+            }
+            let Some(target) = body_of.get(source).copied().flatten() else {
+                return Err(err(format!(
+                    "joint \"{}\" mimics a joint that is missing or fixed",
+                    joint.name
+                )));
+            };
+            if target == body {
+                return Err(err(format!(
+                    "joint \"{}\" is in a cycle of mimic joints",
+                    joint.name
+                )));
+            }
+            bodies[body].joint.mimic = Some(Mimic {
+                source: target,
+                multiplier: a,
+                offset: b,
+            });
+        }
+        Ok(())
     }
 }

@@ -15,7 +15,9 @@ mod transform;
 pub use builder::{JointSpec, JointSpecKind, LinkSpec, TreeBuilder};
 pub use inertia::Inertia;
 pub use load::load_description;
-pub use model::{Body, FixedFrame, Joint, JointKind, RigidBodyTree, TreeError, DEFAULT_GRAVITY};
+pub use model::{
+    Body, FixedFrame, Joint, JointKind, Mimic, RigidBodyTree, TreeError, DEFAULT_GRAVITY,
+};
 pub use transform::{
     mat3_mul, mat3_transpose, mat3_vec, rot_x, rot_y, rot_z, rpy_to_matrix, Mat3, Transform, Vec3,
 };

@@ -44,6 +44,21 @@ pub struct Joint {
     pub damping: f64,
     /// Coulomb friction level (URDF `<dynamics friction>`), ≥ 0.
     pub friction: f64,
+    /// For a joint that mimics another (URDF `<mimic>`): its coordinate is not free but
+    /// `multiplier · q_source + offset`.
+    pub mimic: Option<Mimic>,
+}
+
+/// The coupling of a mimic joint to the joint it follows (URDF `<mimic>`):
+/// q = `multiplier` · q_`source` + `offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mimic {
+    /// Index of the body whose joint is followed; that joint is itself free.
+    pub source: usize,
+    /// Factor on the followed coordinate.
+    pub multiplier: f64,
+    /// Constant added (rad or m).
+    pub offset: f64,
 }
 
 impl Joint {
@@ -115,13 +130,14 @@ fn tree_err(message: String) -> TreeError {
 
 /// A validated fixed-base kinematic tree.
 ///
-/// Coordinate `i` is driven by `bodies[i].joint`; bodies are in depth-first
-/// order from the root, children in file order.
+/// Bodies are in depth-first order from the root, children in file order. Every body whose
+/// joint is free drives one coordinate, in body order; a body whose joint mimics another
+/// ([`Joint::mimic`]) moves with the coordinate of the joint it follows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RigidBodyTree {
     /// Robot name.
     pub name: String,
-    /// Movable bodies, one per coordinate.
+    /// Movable bodies, one per movable joint.
     pub bodies: Vec<Body>,
     /// Gravity acceleration in the base frame (default [`DEFAULT_GRAVITY`]).
     pub gravity: Vec3,
@@ -139,9 +155,61 @@ impl RigidBodyTree {
         Ok(tree)
     }
 
-    /// Number of coordinates (= number of bodies).
+    /// Number of coordinates: bodies whose joint is free (not a mimic).
     pub fn dof(&self) -> usize {
-        self.bodies.len()
+        self.bodies
+            .iter()
+            .filter(|b| b.joint.mimic.is_none())
+            .count()
+    }
+
+    /// True when some joint mimics another.
+    pub fn has_mimic(&self) -> bool {
+        self.bodies.iter().any(|b| b.joint.mimic.is_some())
+    }
+
+    /// For every body, the coordinate that moves it and how: `(k, a, b)` with the body's
+    /// joint at `a · q_k + b` (`(k, 1, 0)` for a free joint).
+    pub fn coupling(&self) -> Vec<(usize, f64, f64)> {
+        let mut free = vec![0; self.bodies.len()];
+        let mut k = 0;
+        for (i, b) in self.bodies.iter().enumerate() {
+            free[i] = k;
+            if b.joint.mimic.is_none() {
+                k += 1;
+            }
+        }
+        self.bodies
+            .iter()
+            .enumerate()
+            .map(|(i, b)| match b.joint.mimic {
+                Some(m) => (free[m.source], m.multiplier, m.offset),
+                None => (free[i], 1.0, 0.0),
+            })
+            .collect()
+    }
+
+    /// The joint positions of all bodies from the coordinates `q` (length [`dof`](Self::dof)).
+    pub fn joint_positions(&self, q: &[f64]) -> Vec<f64> {
+        self.coupling()
+            .iter()
+            .map(|&(k, a, b)| a * q[k] + b)
+            .collect()
+    }
+
+    /// The joint rates (or accelerations) of all bodies from those of the coordinates.
+    pub fn joint_rates(&self, qd: &[f64]) -> Vec<f64> {
+        self.coupling().iter().map(|&(k, a, _)| a * qd[k]).collect()
+    }
+
+    /// Generalized forces on the coordinates from forces on every body's joint: the
+    /// transpose of [`joint_rates`](Self::joint_rates) (virtual work).
+    pub fn coordinate_forces(&self, tau: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.dof()];
+        for (&(k, a, _), t) in self.coupling().iter().zip(tau) {
+            out[k] += a * t;
+        }
+        out
     }
 
     /// Indices of the children of body `i` (or of the base for `None`), ascending.
@@ -186,6 +254,25 @@ impl RigidBodyTree {
                     )));
                 }
                 _ => {}
+            }
+            if let Some(m) = b.joint.mimic {
+                if m.source >= self.bodies.len() || m.source == i {
+                    return Err(tree_err(format!(
+                        "{who}: mimic source {} is not another body",
+                        m.source
+                    )));
+                }
+                if self.bodies[m.source].joint.mimic.is_some() {
+                    return Err(tree_err(format!(
+                        "{who}: mimic source {} is itself a mimic joint",
+                        m.source
+                    )));
+                }
+                if !(m.multiplier.is_finite() && m.offset.is_finite()) {
+                    return Err(tree_err(format!(
+                        "{who}: mimic multiplier and offset must be finite"
+                    )));
+                }
             }
             b.inertia
                 .validate()

@@ -41,6 +41,71 @@ fn link_inertia(
     Ok(about_com.transformed(&pose))
 }
 
+/// Resolves `<mimic joint="…">` to the index of the joint followed, with located errors
+/// for a joint that does not exist, is fixed, is the mimic itself, or closes a cycle of
+/// mimics.
+fn couple_mimics(src: &Source, raw: &RawIndex, joints: &mut [JointSpec]) -> Res<()> {
+    let by_name: BTreeMap<&str, usize> = raw
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(k, j)| (j.name.as_str(), k))
+        .collect();
+    for (jk, rj) in raw.joints.iter().enumerate() {
+        let Some(m) = &rj.mimic else { continue };
+        let element = format!("joint \"{}\"", rj.name);
+        let at = tag_with_attr(m.node, "joint");
+        let Some(&target) = by_name.get(m.joint.as_str()) else {
+            return Err(src.error(
+                m.node,
+                &element,
+                &at,
+                format!("no joint named \"{}\" to mimic", m.joint),
+            ));
+        };
+        if target == jk {
+            return Err(src.error(m.node, &element, &at, "a joint cannot mimic itself"));
+        }
+        if raw.joints[target].kind == RawKind::Fixed {
+            return Err(src.error(
+                m.node,
+                &element,
+                &at,
+                format!(
+                    "joint \"{}\" (line {}) is fixed; a mimic joint follows a movable joint",
+                    m.joint,
+                    src.pos(raw.joints[target].node).0
+                ),
+            ));
+        }
+        joints[jk].mimic = Some((target, m.multiplier, m.offset));
+    }
+    // A chain of mimics must end at a free joint.
+    for (jk, rj) in raw.joints.iter().enumerate() {
+        let mut chain = vec![jk];
+        let mut at = jk;
+        while let Some((next, _, _)) = joints[at].mimic {
+            if chain.contains(&next) {
+                let names: Vec<&str> = chain
+                    .iter()
+                    .chain([&next])
+                    .map(|&k| raw.joints[k].name.as_str())
+                    .collect();
+                let node = rj.mimic.as_ref().map_or(rj.node, |m| m.node);
+                return Err(src.error(
+                    node,
+                    &format!("joint \"{}\"", rj.name),
+                    &tag_with_attr(node, "joint"),
+                    format!("mimic joints form a cycle ({})", names.join(" → ")),
+                ));
+            }
+            chain.push(next);
+            at = next;
+        }
+    }
+    Ok(())
+}
+
 /// Structural checks (links exist, one parent per link, one root, no loops)
 /// and conversion.
 pub(crate) fn to_tree(src: &Source, raw: &RawIndex, robot: &urdf_rs::Robot) -> Res<RigidBodyTree> {
@@ -169,8 +234,10 @@ pub(crate) fn to_tree(src: &Source, raw: &RawIndex, robot: &urdf_rs::Robot) -> R
             limits,
             damping,
             friction,
+            mimic: None,
         });
     }
+    couple_mimics(src, raw, &mut joints)?;
 
     let robot_element = raw.robot_element();
     let roots: Vec<usize> = (0..raw.links.len())

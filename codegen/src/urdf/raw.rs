@@ -37,6 +37,16 @@ pub(crate) struct RawJoint<'a, 'i> {
     pub(crate) child: Node<'a, 'i>,
     pub(crate) child_link: String,
     pub(crate) axis: Option<Node<'a, 'i>>,
+    pub(crate) mimic: Option<RawMimic<'a, 'i>>,
+}
+
+/// A `<mimic joint multiplier offset>` element: this joint's position is
+/// `multiplier · q_joint + offset` (defaults 1 and 0).
+pub(crate) struct RawMimic<'a, 'i> {
+    pub(crate) node: Node<'a, 'i>,
+    pub(crate) joint: String,
+    pub(crate) multiplier: f64,
+    pub(crate) offset: f64,
 }
 
 /// Everything located in the raw document, in file order.
@@ -251,14 +261,32 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
             ))
         }
     };
-    if let Some(m) = child(node, "mimic") {
-        return Err(src.error(
-            m,
-            &element,
-            &tag_with_attr(m, "joint"),
-            "mimic joints are not supported: model the coupling explicitly or make this joint independent",
-        ));
-    }
+    let mimic = match child(node, "mimic") {
+        Some(m) => {
+            let joint = match m.attribute("joint") {
+                Some(j) if !j.trim().is_empty() => j.to_owned(),
+                _ => {
+                    return Err(src.error(
+                        m,
+                        &element,
+                        "<mimic>",
+                        "missing required attribute `joint`",
+                    ))
+                }
+            };
+            let multiplier = scalar(src, m, &element, "multiplier", false)?.unwrap_or(1.0);
+            let offset = scalar(src, m, &element, "offset", false)?.unwrap_or(0.0);
+            // A fixed joint has no position to couple: its <mimic> has no effect (files
+            // that turned a gripper's joints into fixed ones keep them).
+            (kind != RawKind::Fixed).then_some(RawMimic {
+                node: m,
+                joint,
+                multiplier,
+                offset,
+            })
+        }
+        None => None,
+    };
     let (parent, parent_link) = link_ref(src, node, &element, "parent")?;
     let (child_node, child_link) = link_ref(src, node, &element, "child")?;
     origin(src, node, &element)?;
@@ -319,6 +347,7 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
         child: child_node,
         child_link,
         axis,
+        mimic,
     })
 }
 
