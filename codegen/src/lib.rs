@@ -149,7 +149,7 @@ pub fn load_str_with(
         }
         tree.gravity = g;
     }
-    limits::check_dof(display, tree.bodies.len())?;
+    limits::check_joints(display, tree.bodies.len(), tree.dof())?;
     Ok(multibody::tree_model(&tree, display))
 }
 

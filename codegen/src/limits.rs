@@ -11,7 +11,7 @@
 //! | [`MAX_FILE_BYTES`] | 1 MiB | every description file |
 //! | [`MAX_XML_DEPTH`] | 64 | element nesting in URDF files |
 //! | [`MAX_TOML_DEPTH`] | 32 | nesting of arrays and tables in TOML files |
-//! | [`MAX_DOF`] | 24 | generalized coordinates (non-fixed joints, `[[coordinates]]`) |
+//! | [`MAX_DOF`] | 24 | generalized coordinates (non-fixed joints, mimic joints included; `[[coordinates]]`) |
 //! | [`MAX_BODIES`] | 512 | links of a URDF file, rows of a DH table |
 //! | [`MAX_NESTING`] | 256 | parentheses, calls and unary signs in one expression |
 //! | [`MAX_TOKENS`] | 100 000 | tokens of one expression |
@@ -61,6 +61,24 @@ pub fn check_file_size(display: &str, bytes: usize) -> Result<(), Diagnostic> {
             display,
             format!(
                 "the file has {bytes} bytes, more than the limit of {MAX_FILE_BYTES} bytes for a description"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses a tree with more than [`MAX_DOF`] movable joints, mimic joints included (each
+/// is a body of the symbolic passes, though not a coordinate).
+pub fn check_joints(display: &str, joints: usize, dof: usize) -> Result<(), Diagnostic> {
+    if joints == dof {
+        return check_dof(display, dof);
+    }
+    if joints > MAX_DOF {
+        return Err(Diagnostic::new(
+            display,
+            format!(
+                "the tree has {joints} movable joints ({dof} coordinates and {} mimic joints), more than the limit of {MAX_DOF}",
+                joints - dof
             ),
         ));
     }

@@ -250,6 +250,20 @@ fn oversized_descriptions_are_refused_with_the_limit() {
         )),
         "{e}"
     );
+    // Mimic joints are bodies of the passes, though not coordinates: the limit counts them.
+    let mut mimics = urdf_chain(MAX_DOF + 1, 0);
+    for i in (2..=MAX_DOF + 1).step_by(2) {
+        let joint = format!("<child link=\"l{i}\"/>");
+        mimics = mimics.replacen(&joint, &format!("{joint}<mimic joint=\"j1\"/>"), 1);
+    }
+    let e = refused("mimics.urdf", &mimics);
+    assert!(
+        e.contains(&format!(
+            "the tree has {} movable joints (13 coordinates and 12 mimic joints), more than the limit of {MAX_DOF}",
+            MAX_DOF + 1
+        )),
+        "{e}"
+    );
     let e = refused("links.urdf", &urdf_chain(2, MAX_BODIES));
     assert!(e.starts_with("links.urdf:1:1: "), "{e}");
     assert!(e.contains("robot \"chain\""), "{e}");
