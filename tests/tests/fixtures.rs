@@ -594,3 +594,52 @@ fn mimic_joints_reduce_to_the_coordinates_they_follow() {
         1e-15,
     );
 }
+
+/// The reduced dynamics of a tree with mimic joints conserves energy: along a closed-loop
+/// run of the mimic gripper, the change of T + U equals the actuator work less the
+/// friction work, the mimic joints' friction included (trapezoidal sums of τ·q̇ and f·q̇).
+#[test]
+fn a_plant_with_mimic_joints_balances_its_energy() {
+    use eldyn_runtime::control::Pd;
+    use eldyn_runtime::trajectory::Constant;
+    use eldyn_runtime::{simulate_closed_loop, Model, SimConfig, State};
+    use eldyn_tests::generated::mimic_gripper::MimicGripper;
+
+    let plant = MimicGripper;
+    let mut pd = Pd::new(
+        SMatrix::<f64, 3, 3>::from_diagonal(&SVector::<f64, 3>::new(20.0, 10.0, 5.0)),
+        SMatrix::<f64, 3, 3>::from_diagonal(&SVector::<f64, 3>::new(2.0, 1.0, 0.5)),
+    )
+    .unwrap();
+    let target = Constant(SVector::<f64, 3>::new(0.8, -0.6, 0.03));
+    let start = State {
+        q: SVector::<f64, 3>::new(-0.4, 0.5, 0.01),
+        qd: SVector::<f64, 3>::new(1.5, -2.0, 0.05),
+    };
+    let (h, steps) = (2e-5, 50_000);
+    let energy = |s: &State<3>| plant.kinetic_energy(&s.q, &s.qd) + plant.potential_energy(&s.q);
+    let (mut work, mut loss, mut prev): (f64, f64, Option<(f64, f64)>) = (0.0, 0.0, None);
+    let end = simulate_closed_loop(
+        &plant,
+        &mut pd,
+        &target,
+        &start,
+        &SimConfig::new(h, steps),
+        &mut |s| {
+            let qd = s.state.qd;
+            let p = (s.applied.dot(&qd), plant.friction(&qd).dot(&qd));
+            if let Some(q) = prev {
+                work += 0.5 * h * (p.0 + q.0);
+                loss += 0.5 * h * (p.1 + q.1);
+            }
+            prev = Some(p);
+        },
+    )
+    .unwrap();
+    let gain = energy(&end) - energy(&start);
+    assert!(loss > 0.1, "friction work {loss}");
+    assert!(
+        (gain - (work - loss)).abs() < 1e-6 * (work.abs() + loss),
+        "ΔE = {gain}, actuator work {work} − friction work {loss}"
+    );
+}
