@@ -609,3 +609,23 @@ fn help_after_a_command_prints_the_usage() {
         assert!(text.contains("eldyn bench"), "{cmd} --help: {text}");
     }
 }
+
+/// A reader that stops early (`eldyn generate … | head`) ends the program quietly with
+/// exit code 141 instead of a panic and a backtrace.
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_eldyn"))
+        .args(["generate", "robots/descriptions/panda.urdf"])
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("eldyn runs");
+    // Close the read end before the ~400 KB of output fit in the pipe.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("eldyn ends");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(141), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

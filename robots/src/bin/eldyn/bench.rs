@@ -387,20 +387,25 @@ pub fn bench(args: &Args) -> Result<(), CliError> {
             "rounds": ROUNDS,
             "operations": serde_json::Value::Object(ops),
         });
-        println!("{}", serde_json::to_string(&out)?);
+        outln!("{}", serde_json::to_string(&out)?);
     } else {
-        println!(
+        outln!(
             "{} ({} DOF), ns per call over {ROUNDS} interleaved rounds; reference: {kind} (C: the vector C q̇ for rnea-crba)",
             handle.name(),
             handle.dof()
         );
-        println!(
+        outln!(
             "{:>9} {:>10} {:>19} {:>10} {:>19} {:>8}",
-            "", "generated", "(min – max)", "reference", "(min – max)", "ratio"
+            "",
+            "generated",
+            "(min – max)",
+            "reference",
+            "(min – max)",
+            "ratio"
         );
         for (i, k) in keys.iter().enumerate() {
             let (g, r) = (gs[i], rs[i]);
-            println!(
+            outln!(
                 "{k:>9} {:>10.1} {:>19} {:>10.1} {:>19} {:>7.1}x",
                 g[2],
                 format!("({:.1} – {:.1})", g[0], g[4]),
@@ -410,7 +415,7 @@ pub fn bench(args: &Args) -> Result<(), CliError> {
             );
         }
         let counts: Vec<String> = operations.iter().map(|(f, k)| format!("{f} {k}")).collect();
-        println!("operations: {}", counts.join(", "));
+        outln!("operations: {}", counts.join(", "));
     }
     Ok(())
 }

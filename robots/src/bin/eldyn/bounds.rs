@@ -217,7 +217,7 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
                 _ => {}
             }
         }
-        println!("{}", serde_json::to_string(&v)?);
+        outln!("{}", serde_json::to_string(&v)?);
         return Ok(());
     }
     let row = |name: &str, v: &Value| match v {
@@ -229,9 +229,9 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
             } else {
                 0.0
             };
-            println!("  {name:<12} {certified:>14.6e} {sampled:>14.6e} {gap:>7.2}%");
+            outln!("  {name:<12} {certified:>14.6e} {sampled:>14.6e} {gap:>7.2}%");
         }
-        Value::Unbounded(reason) => println!("  {name:<12} unbounded: {reason}"),
+        Value::Unbounded(reason) => outln!("  {name:<12} unbounded: {reason}"),
     };
     let domain: Vec<String> = b
         .domain
@@ -242,9 +242,9 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
             })
         })
         .collect();
-    println!("{}: domain {}", b.robot, domain.join(" × "));
+    outln!("{}: domain {}", b.robot, domain.join(" × "));
     if explicit {
-        println!(
+        outln!(
             "  explicit form: c_ijk = ∂C_kj/∂q̇_i of the given C{}",
             if symmetric {
                 ""
@@ -259,14 +259,17 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
             .iter()
             .map(|(name, lo, hi)| format!("{name} ∈ [{lo}, {hi}]"))
             .collect();
-        println!("  for every parameter value in Ω: {}", omega.join(", "));
+        outln!("  for every parameter value in Ω: {}", omega.join(", "));
     }
-    println!(
+    outln!(
         "  {:<12} {:>14} {:>14} {:>8}",
-        "constant", "certified", "sampled", "gap"
+        "constant",
+        "certified",
+        "sampled",
+        "gap"
     );
     if method != "tight" {
-        println!("textbook (Table 4.1):");
+        outln!("textbook (Table 4.1):");
         let t = &b.textbook;
         for (n, v) in [
             ("beta", &t.beta),
@@ -279,7 +282,7 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
         }
     }
     if method != "textbook" {
-        println!("tight:");
+        outln!("tight:");
         let t = &b.tight;
         for (n, v) in [
             ("lambda_min", &t.lambda_min),
@@ -295,7 +298,7 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
         }
     }
     if let Some(r) = &b.residual {
-        println!("residual dynamics (Property 4.4):");
+        outln!("residual dynamics (Property 4.4):");
         for (n, v) in [
             ("s1", &r.s1),
             ("s2", &r.s2),
@@ -317,7 +320,7 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
         .map(|s| s.name.as_str())
         .collect();
     if !open.is_empty() {
-        println!(
+        outln!(
             "stopped at the work limit of {} boxes before the tolerance: {}.\n\
              Their values are certified; the gap column shows how far each may still be from \
              the true constant. To narrow it, raise --max-boxes, or bound over the working \
@@ -326,7 +329,7 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
             open.join(", ")
         );
     }
-    println!(
+    outln!(
         "({:.2} s; λmin is certified from below, every other value from above)",
         start.elapsed().as_secs_f64()
     );

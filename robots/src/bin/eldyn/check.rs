@@ -613,9 +613,9 @@ pub fn check(args: &Args) -> Result<(), CliError> {
                     "conditions": [],
                     "note": "the runtime knows no tuning condition for this law",
                 });
-                println!("{}", serde_json::to_string(&out)?);
+                outln!("{}", serde_json::to_string(&out)?);
             } else {
-                println!(
+                outln!(
                     "{module} {law_name}: the runtime knows no tuning condition for this law (eldyn_runtime::control::tuning has none): nothing to check"
                 );
             }
@@ -667,14 +667,14 @@ pub fn check(args: &Args) -> Result<(), CliError> {
             "conditions": conditions,
             "holds": list.iter().all(|c| c.tight.holds),
         });
-        println!("{}", serde_json::to_string(&out)?);
+        outln!("{}", serde_json::to_string(&out)?);
         return Ok(());
     }
     let domain_text: Vec<String> = domain
         .iter()
         .map(|(lo, hi)| format!("[{}, {}]", short(*lo), short(*hi)))
         .collect();
-    println!(
+    outln!(
         "{module} {law_name}: {} tuning condition(s), with the bound constants certified over q ∈ {}{}{}",
         list.len(),
         domain_text.join(" × "),
@@ -690,7 +690,7 @@ pub fn check(args: &Args) -> Result<(), CliError> {
         }
     );
     for c in &list {
-        println!(
+        outln!(
             "[{}] {}: {} — {}",
             verdict(c.tight.holds),
             c.name,
@@ -699,16 +699,16 @@ pub fn check(args: &Args) -> Result<(), CliError> {
         );
         if c.name == "diagonal" {
             let not = if c.tight.holds { "" } else { " not" };
-            println!("      K_p and K_v are{not} diagonal");
+            outln!("      K_p and K_v are{not} diagonal");
         } else if c.tight.constants.is_empty() {
-            println!(
+            outln!(
                 "      {} {} {}",
                 short(c.lhs),
                 if c.below { "<" } else { ">" },
                 short(c.tight.rhs)
             );
         } else {
-            println!(
+            outln!(
                 "      certified tight:     {} {} {}  with {}: {}",
                 short(c.lhs),
                 if c.below { "<" } else { ">" },
@@ -717,7 +717,7 @@ pub fn check(args: &Args) -> Result<(), CliError> {
                 verdict(c.tight.holds)
             );
             if let Some(t) = &c.textbook {
-                println!(
+                outln!(
                     "      textbook Table 4.1:  {} {} {}  with {}: {}",
                     short(c.lhs),
                     if c.below { "<" } else { ">" },
@@ -728,7 +728,7 @@ pub fn check(args: &Args) -> Result<(), CliError> {
             }
         }
         if let Some(n) = &c.note {
-            println!("      note: {n}");
+            outln!("      note: {n}");
         }
     }
     let tight = failing(&list, &|c| Some(&c.tight));
@@ -746,7 +746,7 @@ pub fn check(args: &Args) -> Result<(), CliError> {
             if textbook.is_empty() { String::new() } else { format!(" ({} with the textbook's)", textbook.join(", ")) }
         ),
     };
-    println!("{line}");
+    outln!("{line}");
     Ok(())
 }
 

@@ -31,10 +31,10 @@ pub fn list(args: &Args) -> Result<(), CliError> {
             .iter()
             .map(|(m, n, d, c, s)| json!({"module": m, "robot": n, "dof": d, "names": c, "source": s}))
             .collect();
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         for (m, _, d, c, s) in rows {
-            println!("{m:<16} {d} DOF  [{}]  ({s})", c.join(", "));
+            outln!("{m:<16} {d} DOF  [{}]  ({s})", c.join(", "));
         }
     }
     Ok(())
@@ -45,7 +45,7 @@ pub fn generate(args: &Args) -> Result<(), CliError> {
     let file = args.one_positional("description file")?;
     let mut model = eldyn_codegen::load_with(Path::new(file), file, &load_options(args)?)?;
     let (text, ops) = eldyn_codegen::emit_module_counted(&mut model)?;
-    print!("{text}");
+    out!("{text}");
     // The cost of each function on standard error, so the module text stays pipeable.
     let counts: Vec<String> = ops.iter().map(|(f, k)| format!("{f} {k}")).collect();
     eprintln!("operations: {}", counts.join(", "));
@@ -99,21 +99,21 @@ pub fn eval(args: &Args) -> Result<(), CliError> {
     let rows = |v: &[f64]| -> Vec<Vec<f64>> { v.chunks(n).map(|c| c.to_vec()).collect() };
     if args.flag("json") {
         let out = json!({"robot": r.robot, "names": r.names, "M": rows(&r.m), "C": rows(&r.c), "g": r.g, "tau": r.tau});
-        println!("{}", serde_json::to_string(&out)?);
+        outln!("{}", serde_json::to_string(&out)?);
     } else {
-        println!("robot: {}  coordinates: [{}]", r.robot, r.names.join(", "));
+        outln!("robot: {}  coordinates: [{}]", r.robot, r.names.join(", "));
         let mat = |label: &str, v: &[f64]| {
-            println!("{label} =");
+            outln!("{label} =");
             for row in v.chunks(n) {
                 let cells: Vec<String> = row.iter().map(|x| format!("{x:>14.8}")).collect();
-                println!("  [{}]", cells.join(" "));
+                outln!("  [{}]", cells.join(" "));
             }
         };
         mat("M", &r.m);
         mat("C", &r.c);
         let vec = |label: &str, v: &[f64]| {
             let cells: Vec<String> = v.iter().map(|x| format!("{x:.8}")).collect();
-            println!("{label} = [{}]", cells.join(", "));
+            outln!("{label} = [{}]", cells.join(", "));
         };
         vec("g", &r.g);
         vec("tau", &r.tau);

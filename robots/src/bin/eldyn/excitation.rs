@@ -296,9 +296,9 @@ pub fn excitation(args: &Args) -> Result<(), CliError> {
             "relative_tolerance": RELATIVE_TOLERANCE,
             "unidentifiable": un,
         });
-        println!("{}", serde_json::to_string(&out)?);
+        outln!("{}", serde_json::to_string(&out)?);
     } else {
-        println!(
+        outln!(
             "{}: ∫₀^{} Y_dᵀY_d dt along {} ({} parameters)",
             e.robot,
             crate::simulate::short(e.t_end),
@@ -306,22 +306,22 @@ pub fn excitation(args: &Args) -> Result<(), CliError> {
             e.parameters.len()
         );
         for (n, f) in e.parameters.iter().zip(&e.formulas) {
-            println!("  {n} = {f}");
+            outln!("  {n} = {f}");
         }
         let ev: Vec<String> = e.eigenvalues.iter().map(|x| format!("{x:.6e}")).collect();
-        println!("eigenvalues: {}", ev.join(", "));
-        println!(
+        outln!("eigenvalues: {}", ev.join(", "));
+        outln!(
             "rank {} of {} (eigenvalues above {:e} × the largest)",
             e.rank,
             e.parameters.len(),
             RELATIVE_TOLERANCE
         );
         if e.unidentifiable.is_empty() {
-            println!("every parameter is identifiable along this reference");
+            outln!("every parameter is identifiable along this reference");
         } else {
-            println!("not identifiable along this reference:");
+            outln!("not identifiable along this reference:");
             for (c, _) in &e.unidentifiable {
-                println!("  {c}");
+                outln!("  {c}");
             }
         }
     }

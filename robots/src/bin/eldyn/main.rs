@@ -1,6 +1,26 @@
 //! `eldyn`: list the bundled robots, print generated code, evaluate dynamics.
 //!
-//! Errors go to standard error with exit code 2.
+//! Errors go to standard error with exit code 2. Output goes through `out!` and
+//! `outln!`: when the reader of standard output has gone (`eldyn generate … | head`), the
+//! program ends quietly with exit code 141, as a program killed by SIGPIPE would, instead of
+//! panicking.
+
+/// `print!` to standard output through [`write_out`].
+macro_rules! out {
+    ($($t:tt)*) => {
+        $crate::write_out(format_args!($($t)*))
+    };
+}
+
+/// `println!` to standard output through [`write_out`].
+macro_rules! outln {
+    () => {
+        $crate::write_out(format_args!("\n"))
+    };
+    ($($t:tt)*) => {
+        $crate::write_out(format_args!("{}\n", format_args!($($t)*)))
+    };
+}
 
 mod args;
 mod bench;
@@ -13,6 +33,19 @@ mod regressor;
 mod simulate;
 
 use std::process::ExitCode;
+
+/// Writes to standard output; a closed pipe ends the program with exit code 141, any other
+/// write error with a message and exit code 2.
+fn write_out(args: std::fmt::Arguments) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(141);
+        }
+        eprintln!("error: writing to standard output: {e}");
+        std::process::exit(2);
+    }
+}
 
 const USAGE: &str = "\
 eldyn — joint-space dynamics of Euler–Lagrange systems
@@ -110,22 +143,22 @@ impl<T: std::fmt::Display> From<T> for CliError {
 fn run(argv: Vec<String>) -> Result<(), CliError> {
     let mut it = argv.into_iter();
     let Some(cmd) = it.next() else {
-        print!("{USAGE}");
+        out!("{USAGE}");
         return Ok(());
     };
     let rest: Vec<String> = it.collect();
     // `eldyn <command> --help` shows the usage of every command.
     if rest.iter().any(|a| a == "--help" || a == "-h") {
-        print!("{USAGE}");
+        out!("{USAGE}");
         return Ok(());
     }
     match cmd.as_str() {
         "-h" | "--help" | "help" => {
-            print!("{USAGE}");
+            out!("{USAGE}");
             Ok(())
         }
         "-V" | "--version" => {
-            println!("eldyn {}", env!("CARGO_PKG_VERSION"));
+            outln!("eldyn {}", env!("CARGO_PKG_VERSION"));
             Ok(())
         }
         "list" => eval::list(&args::Args::parse(&rest, &[], &["json"])?),

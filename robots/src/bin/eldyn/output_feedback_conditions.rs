@@ -304,24 +304,24 @@ pub fn check(args: &Args, module: &str, law_name: &str) -> Result<(), CliError> 
             .collect();
         let out = json!({"robot": module, "controller": law_name, "constants": constants,
             "conditions": conditions, "holds": list.iter().all(|v| v.holds)});
-        println!("{}", serde_json::to_string(&out)?);
+        outln!("{}", serde_json::to_string(&out)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "{module} {law_name}: the sufficient conditions of Moreno-Valenzuela et al., with ε = {}, σ = {}, β = {} and the trajectory (57) over [0, {}] s",
         short(g.eps), short(g.sigma), short(beta), short(t_end)
     );
-    println!(
+    outln!(
         "  constants (22)–(27) over q ∈ [−π, π]²: k_M = {}, k_C1 = {}, k_C2 = {}, k_g = {}, k₁ = {}, k₂ = λmax{{M̄*}} = {}; λmin{{M̄*}} = {}, ‖M̄‖ ≤ {}; F̄_v = diag({})",
         short(k_m), short(k_c1), short(k_c2), short(k_g), short(k1), short(k2), short(lmin_m), short(norm_m),
         fv.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
     );
-    println!(
+    outln!(
         "  trajectory (6)–(7): μ₁ = {}, μ₂ = {}; (20) δ = {}, (21) α = {}, (34) γ₁ = {}, (35) γ₂ = {}, (36) γ₃ = {}",
         short(mu1), short(mu2), short(delta), short(alpha), short(gamma1), short(gamma2), short(gamma3)
     );
     for v in &list {
-        println!(
+        outln!(
             "[{}] {} {}: {}\n      {} {} {}",
             if v.holds { "holds" } else { "fails" },
             v.source,
@@ -333,7 +333,7 @@ pub fn check(args: &Args, module: &str, law_name: &str) -> Result<(), CliError> 
         );
     }
     if !e.unidentifiable.is_empty() {
-        println!(
+        outln!(
             "  not excited by (57): {}",
             e.unidentifiable
                 .iter()
@@ -344,9 +344,9 @@ pub fn check(args: &Args, module: &str, law_name: &str) -> Result<(), CliError> 
     }
     let failing: Vec<&str> = list.iter().filter(|v| !v.holds).map(|v| v.name).collect();
     if failing.is_empty() {
-        println!("verdict: every condition holds");
+        outln!("verdict: every condition holds");
     } else {
-        println!(
+        outln!(
             "verdict: {} fail; the conditions are sufficient, so this says the proofs do not cover this set-up, not that the law fails",
             failing.join(", ")
         );

@@ -165,16 +165,16 @@ fn print_report(r: &Report, args: &Args) -> Result<(), CliError> {
             "nominal": r.nominal,
             "unknown": r.unknown,
         });
-        println!("{}", serde_json::to_string(&out)?);
+        outln!("{}", serde_json::to_string(&out)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "robot: {}  coordinates: [{}]  unknown: [{}]",
         r.robot,
         r.names.join(", "),
         r.unknown.join(", ")
     );
-    println!("{} base parameters:", p);
+    outln!("{} base parameters:", p);
     let width = r
         .parameters
         .iter()
@@ -182,14 +182,14 @@ fn print_report(r: &Report, args: &Args) -> Result<(), CliError> {
         .max()
         .unwrap_or(7)
         .max(7);
-    println!("  {:<8} {:<width$} {:>16}", "name", "formula", "value");
+    outln!("  {:<8} {:<width$} {:>16}", "name", "formula", "value");
     for (name, formula, value) in &r.parameters {
-        println!("  {name:<8} {formula:<width$} {value:>16.10e}");
+        outln!("  {name:<8} {formula:<width$} {value:>16.10e}");
     }
-    println!("Y =");
+    outln!("Y =");
     for row in &rows {
         let cells: Vec<String> = row.iter().map(|x| format!("{x:>12.6}")).collect();
-        println!("  [{}]", cells.join(" "));
+        outln!("  [{}]", cells.join(" "));
     }
     let fmt = |v: &[f64]| {
         v.iter()
@@ -197,7 +197,7 @@ fn print_report(r: &Report, args: &Args) -> Result<(), CliError> {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    println!("nominal κ_Y = [{}]", fmt(&r.nominal));
-    println!("tau = Yθ + κ_Y = [{}]", fmt(&tau));
+    outln!("nominal κ_Y = [{}]", fmt(&r.nominal));
+    outln!("tau = Yθ + κ_Y = [{}]", fmt(&tau));
     Ok(())
 }

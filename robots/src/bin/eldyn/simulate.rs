@@ -482,7 +482,7 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
         if let Some(a) = &summary.arc {
             a.add_json(&mut out);
         }
-        println!("{}", serde_json::to_string(&out)?);
+        outln!("{}", serde_json::to_string(&out)?);
     } else {
         let list = |v: &[f64]| v.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ");
         let mut line = format!(
@@ -511,7 +511,7 @@ pub fn simulate(args: &Args) -> Result<(), CliError> {
         if let Some(a) = &summary.arc {
             line.push_str(&a.text());
         }
-        println!("{line}");
+        outln!("{line}");
     }
     Ok(())
 }
