@@ -473,11 +473,57 @@ fn forward_dynamics_of_friction_models_subtracts_the_friction() {
     }
 }
 
+/// T + U of `plant` at state `s`.
+fn energy<M: eldyn_runtime::Model<N>, const N: usize>(
+    plant: &M,
+    s: &eldyn_runtime::State<N>,
+) -> f64 {
+    plant.kinetic_energy(&s.q, &s.qd) + plant.potential_energy(&s.q)
+}
+
+/// Runs `law` on `plant` from `start` for `steps` steps of `h` and returns the start, the
+/// end, and the trapezoidal sums of the actuator power τ·q̇ and the friction power f(q̇)·q̇;
+/// `each(t, q̇)` sees every sample.
+fn energy_balance<M, C, T, const N: usize>(
+    plant: &M,
+    law: &mut C,
+    target: &T,
+    start: eldyn_runtime::State<N>,
+    (h, steps): (f64, usize),
+    mut each: impl FnMut(f64, &SVector<f64, N>),
+) -> (eldyn_runtime::State<N>, eldyn_runtime::State<N>, f64, f64)
+where
+    M: eldyn_runtime::Model<N>,
+    C: eldyn_runtime::Controller<N>,
+    T: eldyn_runtime::Trajectory<N>,
+{
+    let (mut work, mut loss, mut prev): (f64, f64, Option<(f64, f64)>) = (0.0, 0.0, None);
+    let end = eldyn_runtime::simulate_closed_loop(
+        plant,
+        law,
+        target,
+        &start,
+        &eldyn_runtime::SimConfig::new(h, steps),
+        &mut |s| {
+            let qd = s.state.qd;
+            let p = (s.applied.dot(&qd), plant.friction(&qd).dot(&qd));
+            if let Some(q) = prev {
+                work += 0.5 * h * (p.0 + q.0);
+                loss += 0.5 * h * (p.1 + q.1);
+            }
+            prev = Some(p);
+            each(s.t, &qd);
+        },
+    )
+    .unwrap();
+    (start, end, work, loss)
+}
+
 #[test]
 fn a_closed_loop_plant_loses_exactly_the_friction_work() {
     use eldyn_runtime::control::Pd;
     use eldyn_runtime::trajectory::Constant;
-    use eldyn_runtime::{simulate_closed_loop, Model, SimConfig, State};
+    use eldyn_runtime::State;
     use eldyn_tests::generated::slider1::Slider1;
 
     // A PD law drives the Coulomb-friction slide from rest at −0.2 m towards 0.2 m; the
@@ -491,31 +537,13 @@ fn a_closed_loop_plant_loses_exactly_the_friction_work() {
     .unwrap();
     let target = Constant(SVector::<f64, 1>::new(0.2));
     let start = State::at_rest(SVector::<f64, 1>::new(-0.2));
-    let (h, steps) = (1e-4, 3000);
-    let energy = |s: &State<1>| plant.kinetic_energy(&s.q, &s.qd) + plant.potential_energy(&s.q);
-    // Trapezoidal sums of the actuator power τ q̇ and the friction power f(q̇) q̇.
-    let (mut work, mut loss, mut prev): (f64, f64, Option<(f64, f64)>) = (0.0, 0.0, None);
     let mut min_qd = f64::INFINITY;
-    let end = simulate_closed_loop(
-        &plant,
-        &mut pd,
-        &target,
-        &start,
-        &SimConfig::new(h, steps),
-        &mut |s| {
-            let qd = s.state.qd[0];
-            let p = (s.applied[0] * qd, plant.friction(&s.state.qd)[0] * qd);
-            if let Some(q) = prev {
-                work += 0.5 * h * (p.0 + q.0);
-                loss += 0.5 * h * (p.1 + q.1);
+    let (start, end, work, loss) =
+        energy_balance(&plant, &mut pd, &target, start, (1e-4, 3000), |t, qd| {
+            if t > 0.0 {
+                min_qd = min_qd.min(qd[0]);
             }
-            if s.t > 0.0 {
-                min_qd = min_qd.min(qd);
-            }
-            prev = Some(p);
-        },
-    )
-    .unwrap();
+        });
     assert!(min_qd > 0.0, "the slide moves in one direction: {min_qd}");
     let travelled = end.q[0] + 0.2;
     assert!(travelled > 0.2, "travelled {travelled}");
@@ -524,7 +552,7 @@ fn a_closed_loop_plant_loses_exactly_the_friction_work() {
         (loss - 2.5 * travelled).abs() < 1e-3 * loss,
         "loss {loss}, 2.5 × {travelled}"
     );
-    let gain = energy(&end) - energy(&start);
+    let gain = energy(&plant, &end) - energy(&plant, &start);
     assert!(
         (gain - (work - loss)).abs() < 1e-5 * loss,
         "ΔE = {gain}, actuator work {work} − friction work {loss}"
@@ -602,7 +630,7 @@ fn mimic_joints_reduce_to_the_coordinates_they_follow() {
 fn a_plant_with_mimic_joints_balances_its_energy() {
     use eldyn_runtime::control::Pd;
     use eldyn_runtime::trajectory::Constant;
-    use eldyn_runtime::{simulate_closed_loop, Model, SimConfig, State};
+    use eldyn_runtime::State;
     use eldyn_tests::generated::mimic_gripper::MimicGripper;
 
     let plant = MimicGripper;
@@ -616,27 +644,9 @@ fn a_plant_with_mimic_joints_balances_its_energy() {
         q: SVector::<f64, 3>::new(-0.4, 0.5, 0.01),
         qd: SVector::<f64, 3>::new(1.5, -2.0, 0.05),
     };
-    let (h, steps) = (2e-5, 50_000);
-    let energy = |s: &State<3>| plant.kinetic_energy(&s.q, &s.qd) + plant.potential_energy(&s.q);
-    let (mut work, mut loss, mut prev): (f64, f64, Option<(f64, f64)>) = (0.0, 0.0, None);
-    let end = simulate_closed_loop(
-        &plant,
-        &mut pd,
-        &target,
-        &start,
-        &SimConfig::new(h, steps),
-        &mut |s| {
-            let qd = s.state.qd;
-            let p = (s.applied.dot(&qd), plant.friction(&qd).dot(&qd));
-            if let Some(q) = prev {
-                work += 0.5 * h * (p.0 + q.0);
-                loss += 0.5 * h * (p.1 + q.1);
-            }
-            prev = Some(p);
-        },
-    )
-    .unwrap();
-    let gain = energy(&end) - energy(&start);
+    let (start, end, work, loss) =
+        energy_balance(&plant, &mut pd, &target, start, (2e-5, 50_000), |_, _| {});
+    let gain = energy(&plant, &end) - energy(&plant, &start);
     assert!(loss > 0.1, "friction work {loss}");
     assert!(
         (gain - (work - loss)).abs() < 1e-6 * (work.abs() + loss),

@@ -221,7 +221,8 @@ impl RigidBodyTree {
 
     /// Checks the invariants: parent index smaller than own index, unit
     /// finite axes, rigid finite origins, valid inertias ([`Inertia::validate`]),
-    /// ordered finite limits, no limits on continuous joints, finite gravity.
+    /// ordered finite limits, no limits on continuous joints, finite gravity, and mimic
+    /// joints that follow another body's free joint with a finite multiplier and offset.
     pub fn validate(&self) -> Result<(), TreeError> {
         if !self.gravity.iter().all(|g| g.is_finite()) {
             return Err(tree_err("gravity must be finite".to_owned()));
