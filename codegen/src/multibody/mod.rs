@@ -350,7 +350,7 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     // a² d q̇ + |a| f sign q̇.
     let coupling = tree.coupling();
     let mut coordinates: Vec<Coordinate> = Vec::with_capacity(tree.dof());
-    for b in tree.bodies.iter().filter(|b| b.joint.mimic.is_none()) {
+    for b in tree.free_bodies().into_iter().map(|i| &tree.bodies[i]) {
         let kind = if b.joint.kind.is_rotational() {
             CoordinateKind::Revolute
         } else {
@@ -473,9 +473,7 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
         })
         .collect();
     let parent: Vec<Option<usize>> = tree.bodies.iter().map(|b| b.parent).collect();
-    let free: Vec<usize> = (0..n)
-        .filter(|&i| tree.bodies[i].joint.mimic.is_none())
-        .collect();
+    let free = tree.free_bodies();
     let tree_of = |b: BodyFrames, described: Option<Box<SpatialTree>>| SpatialTree {
         parent: parent.clone(),
         pose: b.poses,

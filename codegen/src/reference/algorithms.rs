@@ -85,9 +85,13 @@ pub fn rnea(
     check_len(tree, "q", q)?;
     check_len(tree, "qd", qd)?;
     check_len(tree, "qdd", qdd)?;
+    let models = body_models(tree);
+    if !tree.has_mimic() {
+        return Ok(rnea_with(&models, tree.gravity, q, qd, qdd));
+    }
     // Over the bodies' joints, then onto the coordinates (mimic joints: τ_q = Gᵀ τ_x).
     let tau = rnea_with(
-        &body_models(tree),
+        &models,
         tree.gravity,
         &tree.joint_positions(q),
         &tree.joint_rates(qd),
@@ -227,7 +231,14 @@ pub fn coriolis_vector(
 /// Joint-space inertia matrix `M(q)` by the CRBA (with mimic joints, Gᵀ M_x G).
 pub fn crba(tree: &RigidBodyTree, q: &[f64]) -> Result<DMatrix<f64>, ReferenceError> {
     check_len(tree, "q", q)?;
-    let q = &tree.joint_positions(q);
+    let coupled = tree.has_mimic();
+    let joints;
+    let q = if coupled {
+        joints = tree.joint_positions(q);
+        &joints
+    } else {
+        q
+    };
     let models = body_models(tree);
     let n = models.len();
     let x_up: Vec<Plucker> = models
@@ -258,7 +269,7 @@ pub fn crba(tree: &RigidBodyTree, q: &[f64]) -> Result<DMatrix<f64>, ReferenceEr
             mass[(j, i)] = value;
         }
     }
-    if !tree.has_mimic() {
+    if !coupled {
         return Ok(mass);
     }
     let coupling = tree.coupling();

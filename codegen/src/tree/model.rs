@@ -157,10 +157,14 @@ impl RigidBodyTree {
 
     /// Number of coordinates: bodies whose joint is free (not a mimic).
     pub fn dof(&self) -> usize {
-        self.bodies
-            .iter()
-            .filter(|b| b.joint.mimic.is_none())
-            .count()
+        self.free_bodies().len()
+    }
+
+    /// The body of each coordinate: the bodies whose joint is free, in body order.
+    pub fn free_bodies(&self) -> Vec<usize> {
+        (0..self.bodies.len())
+            .filter(|&i| self.bodies[i].joint.mimic.is_none())
+            .collect()
     }
 
     /// True when some joint mimics another.
@@ -171,20 +175,15 @@ impl RigidBodyTree {
     /// For every body, the coordinate that moves it and how: `(k, a, b)` with the body's
     /// joint at `a · q_k + b` (`(k, 1, 0)` for a free joint).
     pub fn coupling(&self) -> Vec<(usize, f64, f64)> {
-        let mut free = vec![0; self.bodies.len()];
-        let mut k = 0;
-        for (i, b) in self.bodies.iter().enumerate() {
-            free[i] = k;
-            if b.joint.mimic.is_none() {
-                k += 1;
-            }
-        }
+        // The coordinate of a free body is its rank among the free bodies.
+        let free = self.free_bodies();
+        let coordinate = |i: usize| free.partition_point(|&b| b < i);
         self.bodies
             .iter()
             .enumerate()
             .map(|(i, b)| match b.joint.mimic {
-                Some(m) => (free[m.source], m.multiplier, m.offset),
-                None => (free[i], 1.0, 0.0),
+                Some(m) => (coordinate(m.source), m.multiplier, m.offset),
+                None => (coordinate(i), 1.0, 0.0),
             })
             .collect()
     }
