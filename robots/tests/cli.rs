@@ -629,3 +629,90 @@ fn a_closed_pipe_ends_the_output_quietly() {
     assert_eq!(out.status.code(), Some(141), "stderr: {stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// The M block of `eldyn eval`'s text output, parsed back into numbers.
+fn printed_m(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .skip_while(|l| *l != "M =")
+        .skip(1)
+        .take_while(|l| l.starts_with("  ["))
+        .map(|l| {
+            l.trim()
+                .trim_start_matches('[')
+                .trim_end_matches(']')
+                .split_whitespace()
+                .map(|c| c.parse().expect("a number"))
+                .collect()
+        })
+        .collect()
+}
+
+/// Text output keeps the digits that matter at every scale: the bundled UR5 prints M with
+/// eight decimals, the same arm scaled down a millionfold (masses and inertias, so M is a
+/// millionth) in scientific notation with six significant digits instead of rows of zeros.
+#[test]
+fn eval_text_keeps_significant_digits_of_small_and_large_matrices() {
+    let state = ["--q", "0.1,-0.5,0.7,0.2,-0.3,0.4", "--qd", "0,0,0,0,0,0"];
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let ur5 = std::fs::read_to_string(format!("{root}/robots/descriptions/ur5.urdf")).unwrap();
+    // Every mass and moment of inertia a millionth: M scales by 1e-6.
+    let scaled = scale_attributes(&ur5, &["value", "ixx", "ixy", "ixz", "iyy", "iyz", "izz"]);
+    let dir = std::env::temp_dir().join(format!("eldyn-cli-micro-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let micro = dir.join("micro_ur5.urdf");
+    std::fs::write(&micro, scaled).unwrap();
+    let micro = micro.to_str().unwrap();
+    for (file, fixed) in [("robots/descriptions/ur5.urdf", true), (micro, false)] {
+        let exact = json(&eldyn(&[&["eval", file][..], &state, &["--json"]].concat()));
+        let out = eldyn(&[&["eval", file][..], &state].concat());
+        assert!(out.status.success());
+        let text = String::from_utf8(out.stdout).unwrap();
+        let m = printed_m(&text);
+        assert_eq!(m.len(), 6, "{text}");
+        let largest = (0..36)
+            .map(|k| num(&exact["M"][k / 6][k % 6]).abs())
+            .fold(0.0, f64::max);
+        for (i, row) in m.iter().enumerate() {
+            for (j, &x) in row.iter().enumerate() {
+                let e = num(&exact["M"][i][j]);
+                let err = (x - e).abs();
+                if fixed {
+                    assert!(err <= 5e-9, "{file}: M[{i}][{j}] printed {x}, is {e}");
+                } else {
+                    assert!(
+                        err <= 5e-7 * e.abs(),
+                        "{file}: M[{i}][{j}] printed {x}, is {e}"
+                    );
+                }
+            }
+        }
+        // The scaled arm: a millionth of the bundled one's largest entry, and not zeros.
+        if !fixed {
+            assert!((1e-7..1e-5).contains(&largest), "{largest}");
+            assert!(text.contains("e-6"), "{text}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `text` with every number in the named attributes multiplied by 1e-6.
+fn scale_attributes(text: &str, attributes: &[&str]) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    'scan: while !rest.is_empty() {
+        for a in attributes {
+            let key = format!(" {a}=\"");
+            if rest.starts_with(&key) {
+                let end = rest[key.len()..].find('"').unwrap() + key.len();
+                let v: f64 = rest[key.len()..end].trim().parse().unwrap();
+                out.push_str(&format!("{key}{:e}", v * 1e-6));
+                rest = &rest[end..];
+                continue 'scan;
+            }
+        }
+        let c = rest.chars().next().unwrap();
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out
+}

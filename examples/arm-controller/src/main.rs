@@ -59,9 +59,30 @@ fn main() -> std::process::ExitCode {
     );
     let m = Arm.mass_matrix(&SVector::from(Q));
     println!("M =");
-    for i in 0..N {
-        let cells: Vec<String> = (0..N).map(|j| format!("{:>14.8}", m[(i, j)])).collect();
+    // Row by row: nalgebra stores M by columns.
+    let entries: Vec<f64> = (0..N)
+        .flat_map(|i| (0..N).map(move |j| m[(i, j)]))
+        .collect();
+    for row in numbers(&entries).chunks(N) {
+        let cells: Vec<String> = row.iter().map(|c| format!("{c:>14}")).collect();
         println!("  [{}]", cells.join(" "));
     }
     std::process::ExitCode::SUCCESS
+}
+
+/// M as `eldyn eval` prints it: one format for the matrix, eight decimals when its
+/// largest entry lies in [1e-3, 1e9) (or all are 0), six significant digits in scientific
+/// notation otherwise.
+fn numbers(v: &[f64]) -> Vec<String> {
+    let scale = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let fixed = scale == 0.0 || !scale.is_finite() || (1e-3..1e9).contains(&scale);
+    v.iter()
+        .map(|x| {
+            if fixed {
+                format!("{x:.8}")
+            } else {
+                format!("{x:.6e}")
+            }
+        })
+        .collect()
 }

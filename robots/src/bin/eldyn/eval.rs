@@ -1,7 +1,7 @@
 //! The `list`, `generate` and `eval` commands.
 
 use crate::args::Args;
-use crate::CliError;
+use crate::{numbers, CliError};
 use eldyn_codegen::expr::Evaluator;
 use eldyn_runtime::DynModel;
 use serde_json::json;
@@ -104,15 +104,16 @@ pub fn eval(args: &Args) -> Result<(), CliError> {
         outln!("robot: {}  coordinates: [{}]", r.robot, r.names.join(", "));
         let mat = |label: &str, v: &[f64]| {
             outln!("{label} =");
-            for row in v.chunks(n) {
-                let cells: Vec<String> = row.iter().map(|x| format!("{x:>14.8}")).collect();
-                outln!("  [{}]", cells.join(" "));
+            let cells = numbers(v);
+            for row in cells.chunks(n) {
+                let row: Vec<String> = row.iter().map(|c| format!("{c:>14}")).collect();
+                outln!("  [{}]", row.join(" "));
             }
         };
         mat("M", &r.m);
         mat("C", &r.c);
         let vec = |label: &str, v: &[f64]| {
-            let cells: Vec<String> = v.iter().map(|x| format!("{x:.8}")).collect();
+            let cells = numbers(v);
             outln!("{label} = [{}]", cells.join(", "));
         };
         vec("g", &r.g);

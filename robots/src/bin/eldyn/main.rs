@@ -47,6 +47,24 @@ fn write_out(args: std::fmt::Arguments) {
     }
 }
 
+/// Numbers for text output, one format for a whole matrix or vector: eight decimals when
+/// its largest entry lies in [1e-3, 1e9) (or all are 0), six significant digits in
+/// scientific notation otherwise, so that a micro-robot's matrices do not print as zeros
+/// nor a huge entry as a row of digits. `--json` prints every number exactly.
+fn numbers(v: &[f64]) -> Vec<String> {
+    let scale = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let fixed = scale == 0.0 || !scale.is_finite() || (1e-3..1e9).contains(&scale);
+    v.iter()
+        .map(|x| {
+            if fixed {
+                format!("{x:.8}")
+            } else {
+                format!("{x:.6e}")
+            }
+        })
+        .collect()
+}
+
 const USAGE: &str = "\
 eldyn — joint-space dynamics of Euler–Lagrange systems
 

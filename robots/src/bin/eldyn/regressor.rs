@@ -1,7 +1,7 @@
 //! The `regressor` command: the base parameters of a model and Y(q, q̇, q̈) at one state.
 
 use crate::args::Args;
-use crate::CliError;
+use crate::{numbers, CliError};
 use eldyn_codegen::expr::Evaluator;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -191,12 +191,7 @@ fn print_report(r: &Report, args: &Args) -> Result<(), CliError> {
         let cells: Vec<String> = row.iter().map(|x| format!("{x:>12.6}")).collect();
         outln!("  [{}]", cells.join(" "));
     }
-    let fmt = |v: &[f64]| {
-        v.iter()
-            .map(|x| format!("{x:.8}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+    let fmt = |v: &[f64]| numbers(v).join(", ");
     outln!("nominal κ_Y = [{}]", fmt(&r.nominal));
     outln!("tau = Yθ + κ_Y = [{}]", fmt(&tau));
     Ok(())
