@@ -25,6 +25,7 @@ const CASES: &[(&str, &str)] = &[
     ("mimic_cycle.urdf", "mimic_cycle.urdf:16:5: joint \"j2\": <mimic joint=\"j3\">: mimic joints form a cycle (j2 → j3 → j2)"),
     ("mimic_fixed_source.urdf", "mimic_fixed_source.urdf:15:5: joint \"j2\": <mimic joint=\"j1\">: joint \"j1\" (line 7) is fixed; a mimic joint follows a movable joint"),
     ("mimic_no_joint.urdf", "mimic_no_joint.urdf:16:5: joint \"j2\": <mimic>: missing required attribute `joint`"),
+    ("mimic_limits.urdf", "mimic_limits.urdf:15:5: joint \"j2\": <mimic joint=\"j1\">: its limits [3, 4] leave joint \"j1\" no admissible position"),
     ("mimic_bad_multiplier.urdf", "mimic_bad_multiplier.urdf:16:5: joint \"j2\": <mimic multiplier=\"two\">: expected a number, found \"two\""),
     ("zero_axis.urdf", "zero_axis.urdf:9:5: joint \"elbow\": <axis xyz=\"0 0 0\">: axis must be non-zero"),
     ("short_vector.urdf", "short_vector.urdf:8:5: joint \"elbow\": <axis xyz=\"0 1\">: expected three numbers, found 2"),

@@ -253,3 +253,96 @@ fn a_mimic_element_on_a_fixed_joint_is_ignored() {
     assert_ne!(without, text);
     assert_same_tree(&with, &parse_urdf(&without, "plain.urdf").unwrap());
 }
+
+/// A chain whose second and third joints mimic the first: their limits narrow the first
+/// joint's coordinate to the positions that keep every joint within its own `<limit>`, in
+/// the tree and in the generated model's coordinates; limits that leave no position are a
+/// located error.
+#[test]
+fn mimic_joint_limits_narrow_the_coordinate_they_follow() {
+    // Each joint as its type and, for a revolute joint, its limits.
+    let joint = |limits: Option<(f64, f64)>| match limits {
+        Some((lo, hi)) => {
+            format!(r#"type="revolute"><limit lower="{lo}" upper="{hi}" effort="1" velocity="1"/>"#)
+        }
+        None => r#"type="continuous">"#.to_string(),
+    };
+    let chain =
+        |first: Option<(f64, f64)>, second: Option<(f64, f64)>, third: Option<(f64, f64)>| {
+            format!(
+                r#"<robot name="narrow">
+  <link name="base"/>
+  <link name="l1"><inertial><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="l2"><inertial><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="l3"><inertial><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j1" {}
+    <parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="j2" {}
+    <parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
+    <mimic joint="j1" multiplier="2" offset="0.5"/>
+  </joint>
+  <joint name="j3" {}
+    <parent link="l2"/><child link="l3"/><origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
+    <mimic joint="j2" multiplier="-0.5"/>
+  </joint>
+</robot>"#,
+                joint(first),
+                joint(second),
+                joint(third)
+            )
+        };
+    // j2 = 2 q + 0.5 in [-1, 1]: q in [-0.75, 0.25]; j3 = -0.5 j2 = -q - 0.25 in
+    // [-0.2, 2]: q in [-2.25, -0.05]; with j1's own [-1, 1]: q in [-0.75, -0.05].
+    let cases = [
+        (
+            Some((-1.0, 1.0)),
+            Some((-1.0, 1.0)),
+            Some((-0.2, 2.0)),
+            Some((-0.75, -0.05)),
+        ),
+        // A continuous first joint takes its range from the joints that mimic it.
+        (None, Some((-1.0, 1.0)), None, Some((-0.75, 0.25))),
+        // Without limits on the mimic joints the coordinate keeps its own.
+        (Some((-1.0, 1.0)), None, None, Some((-1.0, 1.0))),
+        (None, None, None, None),
+    ];
+    for (first, second, third, want) in cases {
+        let text = chain(first, second, third);
+        let tree = parse_urdf(&text, "narrow.urdf").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(tree.dof(), 1);
+        let limits = tree.coordinate_limits().unwrap();
+        match (limits[0], want) {
+            (Some((l, h)), Some((lo, hi))) => {
+                assert!(close(l, lo) && close(h, hi), "{first:?}: [{l}, {h}]")
+            }
+            (got, want) => assert_eq!(got, want),
+        }
+        let model = eldyn_codegen::multibody::tree_model(&tree, "narrow.urdf");
+        assert_eq!(model.coordinates[0].limits, limits[0]);
+    }
+    // j3 in [1, 2] needs q in [-2.25, -1.25], outside j1's [-1, 1]: refused at j3's mimic.
+    let none = chain(Some((-1.0, 1.0)), Some((-1.0, 1.0)), Some((1.0, 2.0)));
+    let err = parse_urdf(&none, "none.urdf").unwrap_err().to_string();
+    assert!(
+        err.starts_with(
+            "none.urdf:18:5: joint \"j3\": <mimic joint=\"j2\">: its limits [1, 2] leave joint \"j1\" no admissible position"
+        ),
+        "{err}"
+    );
+    // A tree changed after loading is checked again by `validate`.
+    let mut tree = parse_urdf(
+        &chain(Some((-1.0, 1.0)), None, Some((-2.0, 2.0))),
+        "ok.urdf",
+    )
+    .unwrap();
+    tree.bodies[2].joint.limits = Some((1.0, 2.0));
+    let err = tree.validate().unwrap_err().to_string();
+    assert!(
+        err.contains("the limits of mimic joint \"j3\" leave the coordinate it follows no admissible position"),
+        "{err}"
+    );
+}

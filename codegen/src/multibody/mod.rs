@@ -28,7 +28,7 @@ pub use spatial::SpatialTree;
 
 use crate::expr::{Graph, NodeId, VarKind};
 use crate::model::{Coordinate, CoordinateKind, Model};
-use crate::tree::{JointKind, Mat3, RigidBodyTree, Vec3};
+use crate::tree::{Mat3, RigidBodyTree, Vec3};
 use spatial::{Pose, SpatialInertia};
 
 type V3 = [NodeId; 3];
@@ -349,19 +349,26 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     // coordinate: with x = a q + b, the virtual work a·(d ẋ + f sign ẋ) is
     // a² d q̇ + |a| f sign q̇.
     let coupling = tree.coupling();
+    // Validated trees have admissible limits (`RigidBodyTree::validate`).
+    let limits = tree.coordinate_limits().unwrap_or_else(|_| {
+        let free = tree.free_bodies();
+        free.iter().map(|&i| tree.bodies[i].joint.limits).collect()
+    });
     let mut coordinates: Vec<Coordinate> = Vec::with_capacity(tree.dof());
-    for b in tree.free_bodies().into_iter().map(|i| &tree.bodies[i]) {
+    for (b, limits) in tree
+        .free_bodies()
+        .into_iter()
+        .map(|i| &tree.bodies[i])
+        .zip(limits)
+    {
         let kind = if b.joint.kind.is_rotational() {
             CoordinateKind::Revolute
         } else {
             CoordinateKind::Prismatic
         };
         let mut c = Coordinate::new(&b.joint.name, kind);
-        c.limits = if b.joint.kind == JointKind::Continuous {
-            None
-        } else {
-            b.joint.limits
-        };
+        // A mimic joint's limits narrow its coordinate's (x = a q + b within them).
+        c.limits = limits;
         c.viscous = b.joint.damping;
         c.coulomb = b.joint.friction;
         coordinates.push(c);

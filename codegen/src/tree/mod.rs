@@ -16,7 +16,8 @@ pub use builder::{JointSpec, JointSpecKind, LinkSpec, TreeBuilder};
 pub use inertia::Inertia;
 pub use load::load_description;
 pub use model::{
-    Body, FixedFrame, Joint, JointKind, Mimic, RigidBodyTree, TreeError, DEFAULT_GRAVITY,
+    narrow_by_mimic, Body, FixedFrame, Joint, JointKind, Mimic, RigidBodyTree, TreeError,
+    DEFAULT_GRAVITY,
 };
 pub use transform::{
     mat3_mul, mat3_transpose, mat3_vec, rot_x, rot_y, rot_z, rpy_to_matrix, Mat3, Transform, Vec3,

@@ -124,6 +124,25 @@ impl fmt::Display for TreeError {
 
 impl std::error::Error for TreeError {}
 
+/// The interval `range` of a coordinate q (`None`: unlimited) narrowed so that a joint at
+/// `a · q + b` stays within `limits`; `None` when no q is left.
+pub fn narrow_by_mimic(
+    range: Option<(f64, f64)>,
+    limits: (f64, f64),
+    a: f64,
+    b: f64,
+) -> Option<Option<(f64, f64)>> {
+    let (lo, hi) = limits;
+    if a == 0.0 {
+        // The joint stands still at b.
+        return (lo <= b && b <= hi).then_some(range);
+    }
+    let (x, y) = ((lo - b) / a, (hi - b) / a);
+    let (x, y) = (x.min(y), x.max(y));
+    let (l, h) = range.map_or((x, y), |(l, h)| (l.max(x), h.min(y)));
+    (l <= h).then_some(Some((l, h)))
+}
+
 fn tree_err(message: String) -> TreeError {
     TreeError { message }
 }
@@ -165,6 +184,27 @@ impl RigidBodyTree {
         (0..self.bodies.len())
             .filter(|&i| self.bodies[i].joint.mimic.is_none())
             .collect()
+    }
+
+    /// The admissible interval of each coordinate, in coordinate order: its free joint's
+    /// limits, narrowed by those of every joint that mimics it (a · q + b within the mimic
+    /// joint's limits); `None` where no joint limits it. `Err(i)` names the first mimic
+    /// body whose limits leave its coordinate no position.
+    pub fn coordinate_limits(&self) -> Result<Vec<Option<(f64, f64)>>, usize> {
+        let mut out: Vec<Option<(f64, f64)>> = self
+            .free_bodies()
+            .into_iter()
+            .map(|i| self.bodies[i].joint.limits)
+            .collect();
+        for (i, (body, (k, a, b))) in self.bodies.iter().zip(self.coupling()).enumerate() {
+            if body.joint.mimic.is_none() {
+                continue;
+            }
+            if let Some(limits) = body.joint.limits {
+                out[k] = narrow_by_mimic(out[k], limits, a, b).ok_or(i)?;
+            }
+        }
+        Ok(out)
     }
 
     /// True when some joint mimics another.
@@ -277,6 +317,13 @@ impl RigidBodyTree {
             b.inertia
                 .validate()
                 .map_err(|m| tree_err(format!("{who}: {m}")))?;
+        }
+        if let Err(i) = self.coordinate_limits() {
+            let b = &self.bodies[i];
+            return Err(tree_err(format!(
+                "body {i} (\"{}\"): the limits of mimic joint \"{}\" leave the coordinate it follows no admissible position",
+                b.name, b.joint.name
+            )));
         }
         Ok(())
     }

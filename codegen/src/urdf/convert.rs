@@ -6,8 +6,8 @@ use super::raw::{RawIndex, RawKind};
 use super::source::{tag, tag_with_attr, Source};
 use crate::frontend_error::FrontendError;
 use crate::tree::{
-    Inertia, JointKind, JointSpec, JointSpecKind, LinkSpec, RigidBodyTree, Transform, TreeBuilder,
-    DEFAULT_GRAVITY,
+    narrow_by_mimic, Inertia, JointKind, JointSpec, JointSpecKind, LinkSpec, RigidBodyTree,
+    Transform, TreeBuilder, DEFAULT_GRAVITY,
 };
 
 type Res<T> = Result<T, FrontendError>;
@@ -43,7 +43,7 @@ fn link_inertia(
 
 /// Resolves `<mimic joint="…">` to the index of the joint followed, with located errors
 /// for a joint that does not exist, is fixed, is the mimic itself, or closes a cycle of
-/// mimics.
+/// mimics, and for a mimic joint whose limits leave the joint it follows no position.
 fn couple_mimics(src: &Source, raw: &RawIndex, joints: &mut [JointSpec]) -> Res<()> {
     let by_name: BTreeMap<&str, usize> = raw
         .joints
@@ -101,6 +101,36 @@ fn couple_mimics(src: &Source, raw: &RawIndex, joints: &mut [JointSpec]) -> Res<
             }
             chain.push(next);
             at = next;
+        }
+    }
+    // A mimic joint's limits narrow the coordinate it follows; they must leave it a position.
+    let mut ranges: BTreeMap<usize, Option<(f64, f64)>> = BTreeMap::new();
+    for (jk, rj) in raw.joints.iter().enumerate() {
+        let (Some(m), Some(limits)) = (&rj.mimic, joints[jk].limits) else {
+            continue;
+        };
+        if joints[jk].mimic.is_none() {
+            continue;
+        }
+        let (mut a, mut b, mut at) = (1.0, 0.0, jk);
+        while let Some((next, k, o)) = joints[at].mimic {
+            (a, b) = (a * k, a * o + b);
+            at = next;
+        }
+        let range = ranges.entry(at).or_insert(joints[at].limits);
+        match narrow_by_mimic(*range, limits, a, b) {
+            Some(narrowed) => *range = narrowed,
+            None => {
+                return Err(src.error(
+                    m.node,
+                    &format!("joint \"{}\"", rj.name),
+                    &tag_with_attr(m.node, "joint"),
+                    format!(
+                        "its limits [{}, {}] leave joint \"{}\" no admissible position (with that joint's limits and those of the other joints that mimic it)",
+                        limits.0, limits.1, raw.joints[at].name
+                    ),
+                ))
+            }
         }
     }
     Ok(())
