@@ -346,3 +346,29 @@ fn mimic_joint_limits_narrow_the_coordinate_they_follow() {
         "{err}"
     );
 }
+
+/// The interval arithmetic of a mimic joint's limits at its edges: a multiplier of zero
+/// (the joint stands at its offset), a negative one (the interval turns over), and one so
+/// small that the interval overflows (no constraint rather than infinite limits).
+#[test]
+fn mimic_limits_at_the_edges_of_the_multiplier() {
+    use eldyn_codegen::tree::narrow_by_mimic;
+    let own = Some((-1.0, 1.0));
+    assert_eq!(narrow_by_mimic(own, (0.0, 1.0), 0.0, 0.5), Some(own));
+    assert_eq!(narrow_by_mimic(own, (0.0, 1.0), 0.0, 1.5), None);
+    assert_eq!(
+        narrow_by_mimic(own, (-0.5, 0.25), -1.0, 0.0),
+        Some(Some((-0.25, 0.5)))
+    );
+    assert_eq!(
+        narrow_by_mimic(None, (-0.5, 0.25), -1.0, 0.0),
+        Some(Some((-0.25, 0.5)))
+    );
+    assert_eq!(narrow_by_mimic(own, (-1.0, 1.0), 1e-310, 0.0), Some(own));
+    assert_eq!(narrow_by_mimic(None, (-1.0, 1.0), 1e-310, 0.0), Some(None));
+    // Touching intervals leave one position.
+    assert_eq!(
+        narrow_by_mimic(own, (1.0, 2.0), 1.0, 0.0),
+        Some(Some((1.0, 1.0)))
+    );
+}

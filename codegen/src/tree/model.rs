@@ -138,6 +138,10 @@ pub fn narrow_by_mimic(
         return (lo <= b && b <= hi).then_some(range);
     }
     let (x, y) = ((lo - b) / a, (hi - b) / a);
+    if !(x.is_finite() && y.is_finite()) {
+        // A multiplier so small that the interval overflows: no constraint within range.
+        return Some(range);
+    }
     let (x, y) = (x.min(y), x.max(y));
     let (l, h) = range.map_or((x, y), |(l, h)| (l.max(x), h.min(y)));
     (l <= h).then_some(Some((l, h)))
