@@ -143,28 +143,40 @@ fn axis_rotation(g: &mut Graph, axis: &Vec3, q: NodeId) -> M3 {
 /// from the graph instead of making every product with the rotation dense. The change is
 /// below 1e-10 in every entry, far under the precision of the description's numbers, and the
 /// orthonormality check keeps small entries that are real (products of two rounded right
-/// angles, 1e-11, inside a rotation that is not a right-angle one).
+/// angles, 1e-11, inside a rotation that is not a right-angle one). When that fails, the
+/// entries within 1e-10 of 0 alone are snapped if the matrix stays a rotation: CAD exports
+/// write a right angle as 1.5708, whose cosine of −3.7e-6 is real, beside pitches and yaws
+/// of 1e-15 that are round-off.
 fn snap_rotation(r: &Mat3) -> Mat3 {
-    let mut out = *r;
-    for row in out.iter_mut() {
-        for x in row.iter_mut() {
-            for exact in [0.0, 1.0, -1.0] {
-                if (*x - exact).abs() < 1e-10 {
-                    *x = exact;
+    // Entries near 0 and ±1 first; failing that (a rounded right angle keeps its cosine of
+    // 4e-6 and its sine of 1 - 7e-12), entries near 0 alone.
+    for exact in [&[0.0, 1.0, -1.0][..], &[0.0][..]] {
+        let mut out = *r;
+        for row in out.iter_mut() {
+            for x in row.iter_mut() {
+                for &e in exact {
+                    if (*x - e).abs() < 1e-10 {
+                        *x = e;
+                    }
                 }
             }
         }
-    }
-    for i in 0..3 {
-        for j in 0..3 {
-            let dot: f64 = (0..3).map(|k| out[i][k] * out[j][k]).sum();
-            let want = if i == j { 1.0 } else { 0.0 };
-            if (dot - want).abs() > 1e-13 {
-                return *r;
-            }
+        if is_rotation(&out) {
+            return out;
         }
     }
-    out
+    *r
+}
+
+/// Orthonormal to 1e-13.
+fn is_rotation(r: &Mat3) -> bool {
+    (0..3).all(|i| {
+        (0..3).all(|j| {
+            let dot: f64 = (0..3).map(|k| r[i][k] * r[j][k]).sum();
+            let want = if i == j { 1.0 } else { 0.0 };
+            (dot - want).abs() <= 1e-13
+        })
+    })
 }
 
 /// `A · B` for numeric `A` and symbolic `B`.
@@ -537,6 +549,32 @@ mod tests {
                 assert!(*a == 0.0 || a.abs() == 1.0, "{rpy:?}: {a}");
                 assert!((a - b).abs() < 1e-10, "{rpy:?}: {a} from {b}");
             }
+        }
+    }
+
+    /// A right angle rounded to four decimals with round-off in the other two angles (Kinova
+    /// Gen3's `rpy="1.5708 9.2076E-28 -8.2157E-15"`): the round-off entries become 0, the
+    /// rounded angle's sine and cosine stay as written, and the result is still a rotation.
+    #[test]
+    fn round_off_beside_a_rounded_right_angle_is_dropped() {
+        for rpy in [
+            [1.5708, 9.2076e-28, -8.2157e-15],
+            [-1.5708, -5.5511e-17, 9.6396e-17],
+            [3.1416, 2.7629e-18, -4.9305e-36],
+        ] {
+            let r = rpy_to_matrix(rpy);
+            let s = snap_rotation(&r);
+            let exact = rpy_to_matrix([rpy[0], 0.0, 0.0]);
+            for (i, (a, b)) in entries(&s).iter().zip(entries(&r)).enumerate() {
+                if b.abs() < 1e-10 {
+                    assert_eq!(*a, 0.0, "{rpy:?}: entry {i} {b}");
+                } else {
+                    assert_eq!(*a, b, "{rpy:?}: entry {i}");
+                }
+                assert!((a - entries(&exact)[i]).abs() < 1e-14, "{rpy:?}: entry {i}");
+            }
+            assert!(super::is_rotation(&s), "{rpy:?}");
+            assert_ne!(s, r, "{rpy:?}: nothing was dropped");
         }
     }
 
