@@ -55,6 +55,26 @@ fn nan_value() {
     expect("nan_value.toml", "4:5", "parameters.m", "must be finite");
 }
 
+/// A parameter that is neither a number nor a formula says what was found and what is
+/// wanted, at the value.
+#[test]
+fn array_value() {
+    let e = error_of("array_value.toml");
+    let first = e.lines().next().unwrap();
+    assert!(
+        first.starts_with("tests/fixtures/bad/array_value.toml:4:5: "),
+        "location in\n{e}"
+    );
+    assert!(
+        first.contains("invalid type: sequence, expected a number or a formula in quotes"),
+        "message in\n{e}"
+    );
+    assert!(
+        e.contains("m = [1, 2]") && e.contains('^'),
+        "snippet in\n{e}"
+    );
+}
+
 #[test]
 fn infinite_value() {
     expect(

@@ -54,11 +54,36 @@ struct FileSpec {
 }
 
 /// A parameter's value: a number, or an expression in other parameters.
-#[derive(Deserialize)]
-#[serde(untagged)]
 enum ParamValue {
     Number(f64),
     Formula(String),
+}
+
+/// By hand rather than `#[serde(untagged)]`, whose error for anything else ("data did not
+/// match any variant of untagged enum") names neither what was found nor what is wanted.
+impl<'de> Deserialize<'de> for ParamValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = ParamValue;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a formula in quotes")
+            }
+            fn visit_f64<E: serde::de::Error>(self, x: f64) -> Result<ParamValue, E> {
+                Ok(ParamValue::Number(x))
+            }
+            fn visit_i64<E: serde::de::Error>(self, x: i64) -> Result<ParamValue, E> {
+                Ok(ParamValue::Number(x as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, x: u64) -> Result<ParamValue, E> {
+                Ok(ParamValue::Number(x as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, x: &str) -> Result<ParamValue, E> {
+                Ok(ParamValue::Formula(x.to_owned()))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 #[derive(Deserialize)]
