@@ -130,15 +130,47 @@ fn perpendicular(z: &Vec3, v: &Vec3) -> Vec3 {
     unit(&along(&e)).unwrap_or([1.0, 0.0, 0.0])
 }
 
+/// `x` made perpendicular to the unit `z` and unit, by up to two Gram–Schmidt steps: an `x`
+/// that came from a short difference (the normal of two nearly parallel axes, the part of
+/// a vector across an axis it nearly lies on) is perpendicular only to round-off divided
+/// by its length, and a frame built on it would be a rotation only to that accuracy (1e-9
+/// on an axis written as `-1 1e-7 0`, and g 6e-9 off with it). An `x` already
+/// perpendicular and unit to 1e-15 is kept as it is, so that its zero entries stay zero.
+fn orthogonal_unit(z: &Vec3, x: &Vec3) -> Vec3 {
+    let mut x = *x;
+    for _ in 0..2 {
+        let along = dot(&x, z);
+        if along.abs() > 1e-15 {
+            x = sub(&x, &scale(along, z));
+        }
+        let norm = dot(&x, &x).sqrt();
+        if (norm - 1.0).abs() > 1e-15 {
+            x = scale(1.0 / norm, &x);
+        }
+    }
+    x
+}
+
 /// The common normal from the line through the origin along the unit `z` to the line
 /// through `p` along `d`: its direction (unit, perpendicular to `z`, pointing towards the
 /// second line where they do not meet) and its foot `s z` on the first line.
+///
+/// Where the foot lies more than ten times the distance to `p` away, the origin stays at
+/// the joint (`s = 0`) with the same direction: the foot of two nearly parallel axes (a
+/// rotation by 3.1416 rather than π makes them 7e-6 rad apart) lies kilometres away, and a
+/// frame there would cancel lever arms of that size in every inertia, multiplying the
+/// round-off in M by about (s / |p|)².
 fn common_normal(z: &Vec3, p: &Vec3, d: &Vec3) -> (Vec3, f64) {
     let w = cross(z, d);
     match unit(&w) {
         Some(x) => {
             let zd = dot(z, d);
             let s = (dot(p, z) - dot(p, d) * zd) / (1.0 - zd * zd);
+            let s = if s.abs() <= 10.0 * dot(p, p).sqrt() {
+                s
+            } else {
+                0.0
+            };
             let x = if dot(&sub(p, &scale(s, z)), &x) < 0.0 {
                 scale(-1.0, &x)
             } else {
@@ -190,6 +222,7 @@ pub(super) fn choose(tree: &RigidBodyTree, snap_axis: impl Fn(&Vec3) -> Vec3) ->
         } else {
             (perpendicular(&z, &[1.0, 0.0, 0.0]), 0.0)
         };
+        let x = orthogonal_unit(&z, &x);
         let y = cross(&z, &x);
         frames.push(Frame {
             rot: [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]],
