@@ -144,18 +144,19 @@ fn axis_rotation(g: &mut Graph, axis: &Vec3, q: NodeId) -> M3 {
 /// below 1e-10 in every entry, far under the precision of the description's numbers, and the
 /// orthonormality check keeps small entries that are real (products of two rounded right
 /// angles, 1e-11, inside a rotation that is not a right-angle one). When that fails, the
-/// entries within 1e-10 of 0 alone are snapped if the matrix stays a rotation: CAD exports
+/// entries within 1e-12 of 0 alone are snapped if the matrix stays a rotation: CAD exports
 /// write a right angle as 1.5708, whose cosine of −3.7e-6 is real, beside pitches and yaws
-/// of 1e-15 that are round-off.
+/// of 1e-15 that are round-off; the product of two such cosines (1.4e-11, in
+/// `rpy="-1.5708 -1.5708 1.5708"`) is real too and stays.
 fn snap_rotation(r: &Mat3) -> Mat3 {
     // Entries near 0 and ±1 first; failing that (a rounded right angle keeps its cosine of
     // 4e-6 and its sine of 1 - 7e-12), entries near 0 alone.
-    for exact in [&[0.0, 1.0, -1.0][..], &[0.0][..]] {
+    for (exact, tolerance) in [(&[0.0, 1.0, -1.0][..], 1e-10), (&[0.0][..], 1e-12)] {
         let mut out = *r;
         for row in out.iter_mut() {
             for x in row.iter_mut() {
                 for &e in exact {
-                    if (*x - e).abs() < 1e-10 {
+                    if (*x - e).abs() < tolerance {
                         *x = e;
                     }
                 }
@@ -566,7 +567,7 @@ mod tests {
             let s = snap_rotation(&r);
             let exact = rpy_to_matrix([rpy[0], 0.0, 0.0]);
             for (i, (a, b)) in entries(&s).iter().zip(entries(&r)).enumerate() {
-                if b.abs() < 1e-10 {
+                if b.abs() < 1e-12 {
                     assert_eq!(*a, 0.0, "{rpy:?}: entry {i} {b}");
                 } else {
                     assert_eq!(*a, b, "{rpy:?}: entry {i}");
@@ -593,5 +594,23 @@ mod tests {
             let r = rpy_to_matrix(rpy);
             assert_eq!(snap_rotation(&r), r, "{rpy:?}");
         }
+    }
+
+    /// Three right angles rounded to four decimals: the entries of 1.35e-11, products of
+    /// two cosines of 3.7e-6, are real and stay; only the round-off of 2.5e-17 goes.
+    #[test]
+    fn products_of_rounded_right_angles_are_kept() {
+        let r = rpy_to_matrix([-1.5708, -1.5708, 1.5708]);
+        let s = snap_rotation(&r);
+        let mut kept = 0;
+        for (a, b) in entries(&s).iter().zip(entries(&r)) {
+            if b.abs() < 1e-12 {
+                assert_eq!(*a, 0.0, "{b}");
+            } else {
+                assert_eq!(*a, b);
+                kept += usize::from(b.abs() < 1e-10);
+            }
+        }
+        assert_eq!(kept, 2, "{s:?}");
     }
 }
