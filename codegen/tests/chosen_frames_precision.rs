@@ -10,10 +10,9 @@
 //!   the x axis across it was perpendicular to it only to 1e-9, and g came out 6e-9 off;
 //!   every chosen x axis is now made perpendicular by two Gram–Schmidt steps.
 
-use eldyn_codegen::expr::Evaluator;
-use eldyn_codegen::reference::{coriolis_vector, crba, gravity_vector};
-use eldyn_codegen::urdf::parse_urdf;
-use std::path::Path;
+mod reference_util;
+
+use reference_util::agrees_with_the_reference;
 
 const NEAR_PARALLEL: &str = r#"<?xml version="1.0"?>
 <robot name="near_parallel">
@@ -44,53 +43,9 @@ const NEAR_PARALLEL: &str = r#"<?xml version="1.0"?>
 </robot>
 "#;
 
-fn assert_close(what: &str, got: &[f64], want: &[f64]) {
-    let scale = want.iter().fold(1.0f64, |a, x| a.max(x.abs()));
-    for (i, (a, b)) in got.iter().zip(want).enumerate() {
-        assert!(
-            (a - b).abs() <= 1e-13 * scale,
-            "{what}[{i}] = {a}, reference {b} (difference {:e})",
-            a - b
-        );
-    }
-}
-
-/// M, C q̇ and g of `urdf`'s model by the graph interpreter against the reference.
-fn agrees_with_the_reference(urdf: &str) {
-    let mut model = eldyn_codegen::load_str(urdf, Path::new("t.urdf"), "t.urdf").unwrap();
-    let dynamics = model.dynamics();
-    let tree = parse_urdf(urdf, "t.urdf").unwrap();
-    let n = tree.dof();
-    let mut em = Evaluator::new(&model.graph, &model.mass);
-    let mut ec = Evaluator::new(&model.graph, &dynamics.coriolis);
-    let mut eg = Evaluator::new(&model.graph, &dynamics.gravity);
-    let mut vars = model.graph.default_assignment();
-    for s in 0..20 {
-        let q: Vec<f64> = (0..n)
-            .map(|i| (0.7 * (s * n + i) as f64).sin() * 2.5)
-            .collect();
-        let qd: Vec<f64> = (0..n).map(|i| (1.3 * (s * n + i) as f64).cos()).collect();
-        for i in 0..n {
-            vars[model.q[i].index()] = q[i];
-            vars[model.qd[i].index()] = qd[i];
-        }
-        let m = em.eval(&model.graph, &vars);
-        let mr = crba(&tree, &q).unwrap();
-        let mr: Vec<f64> = (0..n * n).map(|k| mr[(k / n, k % n)]).collect();
-        assert_close("M", &m, &mr);
-        let c = ec.eval(&model.graph, &vars);
-        let cq: Vec<f64> = (0..n)
-            .map(|i| (0..n).map(|j| c[i * n + j] * qd[j]).sum())
-            .collect();
-        assert_close("C q̇", &cq, &coriolis_vector(&tree, &q, &qd).unwrap());
-        let g = eg.eval(&model.graph, &vars);
-        assert_close("g", &g, &gravity_vector(&tree, &q).unwrap());
-    }
-}
-
 #[test]
 fn nearly_parallel_axes_keep_the_digits_of_the_dynamics() {
-    agrees_with_the_reference(NEAR_PARALLEL);
+    agrees_with_the_reference(NEAR_PARALLEL, 1e-13);
 }
 
 /// One joint whose axis is −x but for 1e-7, its body rotated and a fixed child on it.
@@ -117,5 +72,5 @@ const NEARLY_ON_X: &str = r#"<?xml version="1.0"?>
 
 #[test]
 fn an_axis_nearly_on_a_coordinate_axis_keeps_the_digits_of_the_dynamics() {
-    agrees_with_the_reference(NEARLY_ON_X);
+    agrees_with_the_reference(NEARLY_ON_X, 1e-13);
 }

@@ -9,45 +9,23 @@
 //! Both the description's frames and the generator's chosen frames are exercised this way
 //! (the latter whenever some axis is skewed).
 
+mod reference_util;
+
 use eldyn_codegen::expr::Evaluator;
 use eldyn_codegen::reference::{coriolis_vector, crba, gravity_vector, rnea};
 use eldyn_codegen::urdf::parse_urdf;
+use reference_util::{assert_close, Rng};
 use std::f64::consts::PI;
 use std::fmt::Write;
 use std::path::Path;
 
-/// xorshift64*: the same trees on every run and every machine.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-
-    /// A number as a description writes it: two decimals.
-    fn short(&mut self, lo: f64, hi: f64) -> f64 {
-        (self.range(lo, hi) * 100.0).round() / 100.0
-    }
+/// A number as a description writes it: two decimals.
+fn short(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
+    (rng.range(lo, hi) * 100.0).round() / 100.0
 }
 
-/// One random tree; `rounded` is set when it holds angles written to a few digits that the
-/// generator snaps to the right angle they stand for (see README, URDF frontend).
+/// One random tree; `rounded` is set when it holds right angles written with fewer digits
+/// than a double has (the generator snaps 3.14159265359 to π and keeps 1.5708 as written).
 struct Tree {
     urdf: String,
     rounded: bool,
@@ -61,7 +39,7 @@ fn angle(rng: &mut Rng, rounded: &mut bool) -> String {
             ["1.5708", "-1.5708", "3.14159265359", "1.57079632679"][rng.below(4)].into()
         }
         4 => ["1.5707963267948966", "-3.141592653589793"][rng.below(2)].into(),
-        _ => format!("{}", rng.short(-PI, PI)),
+        _ => format!("{}", short(rng, -PI, PI)),
     }
 }
 
@@ -74,9 +52,9 @@ fn axis(rng: &mut Rng) -> String {
         4 => ["-1 1e-7 0", "0 1 -1e-7", "1e-7 0 1"][rng.below(3)].into(),
         _ => format!(
             "{} {} {}",
-            rng.short(-1.0, 1.0),
-            rng.short(-1.0, 1.0),
-            rng.short(0.1, 1.0)
+            short(rng, -1.0, 1.0),
+            short(rng, -1.0, 1.0),
+            short(rng, 0.1, 1.0)
         ),
     }
 }
@@ -84,14 +62,14 @@ fn axis(rng: &mut Rng) -> String {
 fn inertial(rng: &mut Rng, rounded: &mut bool) -> String {
     // Principal moments that satisfy the triangle inequality, small products of inertia.
     let d = [
-        rng.short(0.2, 0.4),
-        rng.short(0.2, 0.4),
-        rng.short(0.2, 0.4),
+        short(rng, 0.2, 0.4),
+        short(rng, 0.2, 0.4),
+        short(rng, 0.2, 0.4),
     ];
     let o = [
-        rng.short(-0.03, 0.03),
-        rng.short(-0.03, 0.03),
-        rng.short(-0.03, 0.03),
+        short(rng, -0.03, 0.03),
+        short(rng, -0.03, 0.03),
+        short(rng, -0.03, 0.03),
     ];
     let (r, p, y) = (
         angle(rng, rounded),
@@ -101,10 +79,10 @@ fn inertial(rng: &mut Rng, rounded: &mut bool) -> String {
     format!(
         "<inertial><origin xyz=\"{} {} {}\" rpy=\"{r} {p} {y}\"/><mass value=\"{}\"/>\
          <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/></inertial>",
-        rng.short(-0.4, 0.4),
-        rng.short(-0.4, 0.4),
-        rng.short(-0.4, 0.4),
-        rng.short(0.2, 4.0),
+        short(rng, -0.4, 0.4),
+        short(rng, -0.4, 0.4),
+        short(rng, -0.4, 0.4),
+        short(rng, 0.2, 4.0),
         d[0],
         o[0],
         o[1],
@@ -142,9 +120,9 @@ fn random_tree(rng: &mut Rng) -> Tree {
             urdf,
             "  <joint name=\"j{k}\" type=\"{kind}\">\n    <parent link=\"l{parent}\"/>\
              <child link=\"l{k}\"/>\n    <origin xyz=\"{} {} {}\" rpy=\"{r} {p} {y}\"/>\n",
-            rng.short(-0.5, 0.5),
-            rng.short(-0.5, 0.5),
-            rng.short(-0.5, 0.5)
+            short(rng, -0.5, 0.5),
+            short(rng, -0.5, 0.5),
+            short(rng, -0.5, 0.5)
         );
         if kind != "fixed" {
             let _ = writeln!(urdf, "    <axis xyz=\"{}\"/>", axis(rng));
@@ -158,8 +136,8 @@ fn random_tree(rng: &mut Rng) -> Tree {
                 let _ = writeln!(
                     urdf,
                     "    <mimic joint=\"{target}\" multiplier=\"{}\" offset=\"{}\"/>",
-                    rng.short(-2.0, 2.0),
-                    rng.short(-0.5, 0.5)
+                    short(rng, -2.0, 2.0),
+                    short(rng, -0.5, 0.5)
                 );
             } else {
                 movable.push(format!("j{k}"));
@@ -181,20 +159,10 @@ fn random_tree(rng: &mut Rng) -> Tree {
     Tree { urdf, rounded }
 }
 
-fn assert_close(what: &str, urdf: &str, got: &[f64], want: &[f64], tolerance: f64) {
-    let scale = want.iter().fold(1.0f64, |a, x| a.max(x.abs()));
-    for (i, (a, b)) in got.iter().zip(want).enumerate() {
-        assert!(
-            (a - b).abs() <= tolerance * scale,
-            "{what}[{i}] = {a}, reference {b} (difference {:e}) for\n{urdf}",
-            a - b
-        );
-    }
-}
-
 /// Every function of the model of `tree` against the reference at a few random states.
 fn check(tree: &Tree, rng: &mut Rng) -> usize {
     let urdf = tree.urdf.as_str();
+    let context = format!(" for\n{urdf}");
     let parsed = parse_urdf(urdf, "random.urdf").unwrap_or_else(|e| panic!("{e}\n{urdf}"));
     let n = parsed.dof();
     if n == 0 {
@@ -238,17 +206,17 @@ fn check(tree: &Tree, rng: &mut Rng) -> usize {
         }
         let mr = crba(&parsed, &q).unwrap();
         let m_ref: Vec<f64> = (0..n * n).map(|k| mr[(k / n, k % n)]).collect();
-        assert_close("M", urdf, &eval_m.eval(graph, &vars), &m_ref, tolerance);
+        assert_close("M", &eval_m.eval(graph, &vars), &m_ref, tolerance, &context);
 
         let c = eval_c.eval(graph, &vars);
         let c_qd: Vec<f64> = (0..n)
             .map(|i| (0..n).map(|j| c[i * n + j] * qd[j]).sum())
             .collect();
         let c_ref = coriolis_vector(&parsed, &q, &qd).unwrap();
-        assert_close("C q̇", urdf, &c_qd, &c_ref, tolerance);
+        assert_close("C q̇", &c_qd, &c_ref, tolerance, &context);
 
         let g_ref = gravity_vector(&parsed, &q).unwrap();
-        assert_close("g", urdf, &eval_g.eval(graph, &vars), &g_ref, tolerance);
+        assert_close("g", &eval_g.eval(graph, &vars), &g_ref, tolerance, &context);
 
         // τ(q, q̇, v, a) = M a + C(q, q̇) v + g: the reference M and g, the generated C.
         let tau_ref: Vec<f64> = (0..n)
@@ -258,23 +226,29 @@ fn check(tree: &Tree, rng: &mut Rng) -> usize {
                 ma + cv + g_ref[i]
             })
             .collect();
-        assert_close("τ", urdf, &eval_tau.eval(graph, &vars), &tau_ref, tolerance);
+        assert_close(
+            "τ",
+            &eval_tau.eval(graph, &vars),
+            &tau_ref,
+            tolerance,
+            &context,
+        );
 
         let id_ref = rnea(&parsed, &q, &qd, &a).unwrap();
         assert_close(
             "inverse dynamics",
-            urdf,
             &eval_inverse.eval(graph, &vars),
             &id_ref,
             tolerance,
+            &context,
         );
         let bias_ref: Vec<f64> = (0..n).map(|i| c_ref[i] + g_ref[i]).collect();
         assert_close(
             "bias",
-            urdf,
             &eval_bias.eval(graph, &vars),
             &bias_ref,
             tolerance,
+            &context,
         );
 
         if let Some(fd) = eval_fd.as_mut() {
@@ -284,7 +258,7 @@ fn check(tree: &Tree, rng: &mut Rng) -> usize {
                 .map(|i| (0..n).map(|j| m_ref[i * n + j] * qdd[j]).sum())
                 .collect();
             let u_less_bias: Vec<f64> = (0..n).map(|i| a[i] - bias_ref[i]).collect();
-            assert_close("M q̈", urdf, &m_qdd, &u_less_bias, 1e3 * tolerance);
+            assert_close("M q̈", &m_qdd, &u_less_bias, 1e3 * tolerance, &context);
         }
     }
     n
@@ -292,7 +266,7 @@ fn check(tree: &Tree, rng: &mut Rng) -> usize {
 
 #[test]
 fn random_trees_agree_with_the_reference_algorithms() {
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut rng = Rng::new(0x5eed_7ee5);
     let mut coordinates = 0;
     let mut with_mimic = 0;
     for _ in 0..120 {

@@ -2,9 +2,10 @@
 //! generate the same sparse code as exact ones, and the dynamics still agree with the
 //! numeric reference built from the unsnapped numbers.
 
-use eldyn_codegen::expr::{Evaluator, Schedule};
-use eldyn_codegen::reference::{coriolis_vector, crba};
-use eldyn_codegen::urdf::parse_urdf;
+mod reference_util;
+
+use eldyn_codegen::expr::Schedule;
+use reference_util::agrees_with_the_reference;
 use std::path::Path;
 
 fn arm(half_pi: &str, pi: &str) -> String {
@@ -54,30 +55,5 @@ fn rounded_right_angles_give_the_exact_angles_code_and_the_reference_dynamics() 
         "C"
     );
     // Against the reference on the rounded numbers themselves.
-    let tree = parse_urdf(&rounded, "arm.urdf").unwrap();
-    let n = tree.dof();
-    let mut em = Evaluator::new(&a.graph, &a.mass);
-    let mut ec = Evaluator::new(&a.graph, &da.coriolis);
-    let mut vars = a.graph.default_assignment();
-    for s in 0..20 {
-        let q: Vec<f64> = (0..n)
-            .map(|i| (0.7 * (s * n + i) as f64).sin() * 2.5)
-            .collect();
-        let qd: Vec<f64> = (0..n).map(|i| (1.3 * (s * n + i) as f64).cos()).collect();
-        for i in 0..n {
-            vars[a.q[i].index()] = q[i];
-            vars[a.qd[i].index()] = qd[i];
-        }
-        let m = em.eval(&a.graph, &vars);
-        let c = ec.eval(&a.graph, &vars);
-        let mr = crba(&tree, &q).unwrap();
-        let cr = coriolis_vector(&tree, &q, &qd).unwrap();
-        for i in 0..n {
-            for j in 0..n {
-                assert!((m[i * n + j] - mr[(i, j)]).abs() < 1e-9, "M[{i}][{j}]");
-            }
-            let cq: f64 = (0..n).map(|j| c[i * n + j] * qd[j]).sum();
-            assert!((cq - cr[i]).abs() < 1e-9, "(C q̇)[{i}]: {cq} vs {}", cr[i]);
-        }
-    }
+    agrees_with_the_reference(&rounded, 1e-9);
 }
