@@ -142,3 +142,85 @@ fn every_module_lists_the_functions_it_defines() {
         assert!(ops.iter().all(|(_, k)| *k < 5000), "{module}: {ops:?}");
     }
 }
+
+/// The additions, subtractions, multiplications and divisions in the statements of the
+/// emitted function `name` that the compiler cannot fold: counted in the text, apart from
+/// the emitter's own count. A statement folds when every name it reads is a constant
+/// (upper case) or a temporary that folds; binary operators stand between spaces, a unary
+/// minus does not. Joint friction, added to the inverse dynamics as `self.friction(qd)`,
+/// is a function of its own and counted in neither.
+fn arithmetic_in_text(text: &str, name: &str) -> usize {
+    let start = text
+        .find(&format!("\n    fn {name}("))
+        .unwrap_or_else(|| panic!("no `fn {name}`"));
+    let rest = &text[start..];
+    let open = rest.find('{').expect("a body");
+    let end = rest.find("\n    }\n").expect("the end of the body");
+    let body = rest[open + 1..end]
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    let body = body.replace(" + self.friction(qd)", "");
+    let mut folded = std::collections::BTreeSet::new();
+    let mut count = 0;
+    for stmt in body.split(';') {
+        let stmt = stmt.trim();
+        let (lhs, rhs) = match stmt.strip_prefix("let ").and_then(|s| s.split_once(" = ")) {
+            Some((lhs, rhs)) => (Some(lhs), rhs),
+            None => (None, stmt),
+        };
+        let names: Vec<&str> = rhs
+            .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .filter(|w| w.starts_with(|c: char| c.is_alphabetic() || c == '_'))
+            .collect();
+        let folds = !rhs.contains('[')
+            && names
+                .iter()
+                .all(|w| w.chars().all(|c| !c.is_lowercase()) || folded.contains(*w));
+        if folds {
+            if let Some(lhs) = lhs {
+                folded.insert(lhs.to_string());
+            }
+            continue;
+        }
+        count += [" + ", " - ", " * ", " / "]
+            .iter()
+            .map(|op| rhs.matches(op).count())
+            .sum::<usize>();
+    }
+    count
+}
+
+#[test]
+fn the_arithmetic_of_each_function_is_what_its_emitted_text_holds() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    for file in [
+        "robots/descriptions/panda.urdf",
+        "robots/descriptions/ur5.urdf",
+        "robots/descriptions/gripper_arm.urdf",
+        "robots/descriptions/puma560.dh.toml",
+        "robots/descriptions/pelican.toml",
+        "tests/fixtures/generated/exotic.toml",
+        "tests/fixtures/generated/skew_tree.urdf",
+        "tests/fixtures/generated/branched_slider.urdf",
+        "tests/fixtures/generated/xarm7_friction.urdf",
+    ] {
+        let path = std::path::Path::new(root).join(file);
+        let mut model = eldyn_codegen::load(&path, file).unwrap_or_else(|e| panic!("{e}"));
+        let (text, costs) = eldyn_codegen::emit_module_costed(&mut model).unwrap();
+        assert_eq!(costs.operations.len(), costs.arithmetic.len(), "{file}");
+        for (&(f, ops), &(g, arithmetic)) in costs.operations.iter().zip(&costs.arithmetic) {
+            assert_eq!(f, g, "{file}");
+            if f == "solve_mass" {
+                // Counted as single operations in both.
+                assert_eq!(arithmetic, ops, "{file}");
+                continue;
+            }
+            assert_eq!(
+                arithmetic,
+                arithmetic_in_text(&text, f),
+                "{file}: arithmetic of `{f}`"
+            );
+        }
+    }
+}

@@ -18,6 +18,20 @@ use quote::{format_ident, quote};
 /// The scheduled operation count of each generated function, by function name.
 pub type Operations = Vec<(&'static str, usize)>;
 
+/// Two measures of the cost of each generated function, in emission order.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Costs {
+    /// Scheduled operations, one per `let` (the module's `OPERATIONS`).
+    pub operations: Operations,
+    /// Run-time arithmetic: the additions, subtractions, multiplications and divisions of
+    /// the emitted code, without those the compiler folds on the named parameters alone
+    /// (see [`Schedule::dynamic`]) and without the `sin_cos` and `sqrt` calls. One
+    /// operation may hold many of them: a sum of scaled terms is one operation, and a
+    /// transform through a general rotation is a few such sums. For `solve_mass`, its
+    /// single products, subtractions and divisions, as in `operations`.
+    pub arithmetic: Operations,
+}
+
 /// Version of the generator, written into every `@generated` header.
 pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
 
@@ -106,6 +120,7 @@ struct Body {
     uses_sqrt: bool,
     uses_sin_cos: bool,
     ops: usize,
+    arithmetic: usize,
 }
 
 fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Result<Body, String> {
@@ -148,6 +163,10 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
     let mut uses_sin_cos = false;
     let mut stmts = TokenStream::new();
     let mut tail = None;
+    // Additions, subtractions, multiplications and divisions as emitted, in the operations
+    // left at run time.
+    let dynamic = sched.dynamic(graph);
+    let mut arithmetic = 0;
     for (i, op) in sched.ops.iter().enumerate() {
         if let (Some(j), Op::Sin(o) | Op::Cos(o)) = (partner[i], op) {
             let t = format_ident!("t{}", i);
@@ -218,6 +237,13 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                     let l = lit(constant.abs(), &format!("a constant in {what}"))?;
                     parts.push((*constant < 0.0, l));
                 }
+                if dynamic[i] {
+                    // One addition less than terms, one for the constant, one product for
+                    // each group of a coefficient other than ±1.
+                    let scaled = groups.iter().filter(|g| terms[g[0]].1.abs() != 1.0).count();
+                    arithmetic +=
+                        terms.len().saturating_sub(1) + usize::from(*constant != 0.0) + scaled;
+                }
                 let (prefix, rhs) = chain::sum(&format_ident!("t{}", i), &parts);
                 stmts.extend(prefix);
                 rhs
@@ -237,6 +263,11 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 };
                 let n = factors(num, &mut uses)?;
                 let d = factors(den, &mut uses)?;
+                if dynamic[i] {
+                    arithmetic += n.len().saturating_sub(1)
+                        + d.len().saturating_sub(1)
+                        + usize::from(!d.is_empty());
+                }
                 let (prefix, rhs) = chain::product(&format_ident!("t{}", i), &n, &d);
                 stmts.extend(prefix);
                 rhs
@@ -275,6 +306,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             uses_sqrt,
             uses_sin_cos,
             ops: sched.ops.len(),
+            arithmetic,
         });
     }
     let outs = sched
@@ -291,6 +323,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
         uses_sqrt,
         uses_sin_cos,
         ops: sched.ops.len(),
+        arithmetic,
     })
 }
 
@@ -378,6 +411,12 @@ pub fn emit_module_with_bounds(
 /// Like [`emit_module`], also returning the scheduled operation count of every generated
 /// function (the module's `OPERATIONS`), in emission order.
 pub fn emit_module_counted(model: &mut Model) -> Result<(String, Operations), Diagnostic> {
+    emit_module_costed(model).map(|(text, costs)| (text, costs.operations))
+}
+
+/// Like [`emit_module`], also returning the operation count and the run-time arithmetic
+/// of every generated function.
+pub fn emit_module_costed(model: &mut Model) -> Result<(String, Costs), Diagnostic> {
     let dynamics = model.dynamics();
     emit_counted(model, &dynamics, None)
 }
@@ -395,7 +434,7 @@ fn emit_counted(
     model: &Model,
     dynamics: &Dynamics,
     bounds: Option<&crate::bounds::Bounds>,
-) -> Result<(String, Operations), Diagnostic> {
+) -> Result<(String, Costs), Diagnostic> {
     if model.graph.over_budget() {
         return Err(Diagnostic::new(
             &model.source,
@@ -412,7 +451,7 @@ fn emit_with(
     model: &Model,
     d: &Dynamics,
     bounds: Option<&crate::bounds::Bounds>,
-) -> Result<(String, Operations), String> {
+) -> Result<(String, Costs), String> {
     let n = model.dof();
     let graph = &model.graph;
     let type_name = format_ident!("{}", names::camel(&model.name));
@@ -474,6 +513,7 @@ fn emit_with(
     let mut fns = TokenStream::new();
     let mut math = (false, false, false, false, false);
     let mut ops: Operations = Vec::new();
+    let mut arithmetic: Operations = Vec::new();
     let solve = model.symmetric_mass.then(|| {
         let nz = solve::pattern(n, |i, j| graph.as_const(model.mass[i * n + j]) != Some(0.0));
         solve::emit(n, &nz)
@@ -484,6 +524,7 @@ fn emit_with(
         math.2 |= b.uses_sqrt;
         math.4 |= b.uses_sin_cos;
         ops.push((name, b.ops));
+        arithmetic.push((name, b.arithmetic));
     };
     let src = &model.source;
 
@@ -822,6 +863,7 @@ fn emit_with(
             .position(|(f, _)| *f == "mass_and_bias")
             .map_or(ops.len(), |p| p + 1);
         ops.insert(at, ("solve_mass", s.ops));
+        arithmetic.insert(at, ("solve_mass", s.ops));
     }
 
     let mut math_fns = Vec::new();
@@ -915,7 +957,13 @@ fn emit_with(
     let text = format!(
         "// @generated by eldyn-codegen {GENERATOR_VERSION} from {src}\n// Do not edit: change the description and rebuild.\n\n{body}"
     );
-    Ok((text, ops))
+    Ok((
+        text,
+        Costs {
+            operations: ops,
+            arithmetic,
+        },
+    ))
 }
 
 fn bound_tokens(v: &crate::bounds::Value, what: &str) -> Result<TokenStream, String> {

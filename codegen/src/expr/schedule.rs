@@ -5,7 +5,7 @@
 //! ascending node id restricted to the nodes the outputs need: deterministic, and
 //! topological because operands are older than the nodes that use them.
 
-use super::{Graph, Node, NodeId, VarId};
+use super::{Graph, Node, NodeId, VarId, VarKind};
 
 /// A value an operation reads.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,6 +101,26 @@ impl Schedule {
             .map(|o| slot[o.index()].expect("output scheduled"))
             .collect();
         Schedule { ops, outputs }
+    }
+
+    /// Which operations are left at run time: those that read a variable other than a
+    /// parameter, directly or through another such operation. Emitted parameters are
+    /// constants, so the compiler folds the operations on parameters and constants alone.
+    pub fn dynamic(&self, graph: &Graph) -> Vec<bool> {
+        let mut dynamic = vec![false; self.ops.len()];
+        for (i, op) in self.ops.iter().enumerate() {
+            let reads = |o: &Operand| match o {
+                Operand::Var(v) => graph.var(*v).kind != VarKind::Parameter,
+                Operand::Temp(t) => dynamic[*t],
+                Operand::Const(_) => false,
+            };
+            dynamic[i] = match op {
+                Op::Sum { terms, .. } => terms.iter().any(|(o, _)| reads(o)),
+                Op::Product { num, den } => num.iter().chain(den).any(|(o, _)| reads(o)),
+                Op::Sin(o) | Op::Cos(o) | Op::Sqrt(o) => reads(o),
+            };
+        }
+        dynamic
     }
 
     /// How many times each temporary is read (by operations and outputs).

@@ -44,11 +44,15 @@ pub fn list(args: &Args) -> Result<(), CliError> {
 pub fn generate(args: &Args) -> Result<(), CliError> {
     let file = args.one_positional("description file")?;
     let mut model = eldyn_codegen::load_with(Path::new(file), file, &load_options(args)?)?;
-    let (text, ops) = eldyn_codegen::emit_module_counted(&mut model)?;
+    let (text, costs) = eldyn_codegen::emit_module_costed(&mut model)?;
     out!("{text}");
     // The cost of each function on standard error, so the module text stays pipeable.
-    let counts: Vec<String> = ops.iter().map(|(f, k)| format!("{f} {k}")).collect();
-    eprintln!("operations: {}", counts.join(", "));
+    let list = |ops: &[(&str, usize)]| {
+        let counts: Vec<String> = ops.iter().map(|(f, k)| format!("{f} {k}")).collect();
+        counts.join(", ")
+    };
+    eprintln!("operations: {}", list(&costs.operations));
+    eprintln!("arithmetic: {}", list(&costs.arithmetic));
     Ok(())
 }
 
