@@ -254,7 +254,7 @@ impl Builder {
 
     /// Also writes `<out dir>/<file_name>` declaring every module
     /// (`pub mod <module> { include!(…) }`), the registry `MODELS` of `DynModel` handles,
-    /// `MODULE_NAMES`, `SOURCES`, `OPERATIONS` and the macro `with_model!`, for a crate that includes
+    /// `MODULE_NAMES`, `SOURCES`, `OPERATIONS`, `ARITHMETIC` and the macro `with_model!`, for a crate that includes
     /// it at its root.
     pub fn registry(mut self, file_name: impl Into<String>) -> Builder {
         self.index = Some(file_name.into());
@@ -341,6 +341,7 @@ impl Builder {
             "MODULE_NAMES",
             "SOURCES",
             "OPERATIONS",
+            "ARITHMETIC",
         ]);
         // The names given that are valid; a description whose name is rejected is still
         // generated (under its automatic name) so that its own errors are reported too.
@@ -617,6 +618,11 @@ fn index(modules: &[GeneratedModule]) -> String {
         s,
         "/// Scheduled operations of each generated function of every bundled model, in the order of [`MODELS`].\npub static OPERATIONS: &[&[(&str, usize)]] = &[{}];",
         list(&|m| format!("{}::OPERATIONS", m.module))
+    );
+    let _ = writeln!(
+        s,
+        "/// Run-time arithmetic of each generated function of every bundled model, in the order of [`OPERATIONS`].\npub static ARITHMETIC: &[&[(&str, usize)]] = &[{}];",
+        list(&|m| format!("{}::ARITHMETIC", m.module))
     );
     let _ = writeln!(s, "/// Module names of [`MODELS`], in the same order.\npub static MODULE_NAMES: &[&str] = &[{}];", list(&|m| format!("{:?}", m.module)));
     let _ = writeln!(

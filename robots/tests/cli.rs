@@ -207,6 +207,19 @@ fn bench_json_has_the_documented_shape() {
             assert!(t > 0.0 && t.is_finite(), "{part}.{key} = {t}");
         }
     }
+    // Both costs of the Pelican's functions, as its module lists them.
+    let i = eldyn_robots::MODULE_NAMES
+        .iter()
+        .position(|m| *m == "pelican")
+        .unwrap();
+    for (key, list) in [
+        ("operations", eldyn_robots::OPERATIONS[i]),
+        ("arithmetic", eldyn_robots::ARITHMETIC[i]),
+    ] {
+        for (f, k) in list {
+            assert_eq!(num(&v[key][*f]), *k as f64, "{key}.{f}");
+        }
+    }
     assert_eq!(eldyn(&["bench", "nonexistent"]).status.code(), Some(2));
 }
 

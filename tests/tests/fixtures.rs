@@ -182,6 +182,7 @@ fn emitted_text_covers_every_feature() {
     lacks("scara", "self.friction(");
     lacks("chain4", "fn inverse_dynamics(");
     has("chain4", "pub const OPERATIONS: &[(&str, usize)]");
+    has("chain4", "pub const ARITHMETIC: &[(&str, usize)]");
     // Christoffel matrices.
     has("exotic", "fn christoffel(");
     lacks("xarm7_friction", "fn christoffel(");

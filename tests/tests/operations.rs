@@ -194,21 +194,30 @@ fn arithmetic_in_text(text: &str, name: &str) -> usize {
 #[test]
 fn the_arithmetic_of_each_function_is_what_its_emitted_text_holds() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
-    for file in [
-        "robots/descriptions/panda.urdf",
-        "robots/descriptions/ur5.urdf",
-        "robots/descriptions/gripper_arm.urdf",
-        "robots/descriptions/puma560.dh.toml",
-        "robots/descriptions/pelican.toml",
-        "tests/fixtures/generated/exotic.toml",
-        "tests/fixtures/generated/skew_tree.urdf",
-        "tests/fixtures/generated/branched_slider.urdf",
-        "tests/fixtures/generated/xarm7_friction.urdf",
+    for (file, bundled) in [
+        ("robots/descriptions/panda.urdf", Some("panda")),
+        ("robots/descriptions/ur5.urdf", Some("ur5")),
+        ("robots/descriptions/gripper_arm.urdf", Some("gripper_arm")),
+        ("robots/descriptions/puma560.dh.toml", Some("puma560")),
+        ("robots/descriptions/pelican.toml", Some("pelican")),
+        ("tests/fixtures/generated/exotic.toml", None),
+        ("tests/fixtures/generated/skew_tree.urdf", None),
+        ("tests/fixtures/generated/branched_slider.urdf", None),
+        ("tests/fixtures/generated/xarm7_friction.urdf", None),
     ] {
         let path = std::path::Path::new(root).join(file);
         let mut model = eldyn_codegen::load(&path, file).unwrap_or_else(|e| panic!("{e}"));
         let (text, costs) = eldyn_codegen::emit_module_costed(&mut model).unwrap();
         assert_eq!(costs.operations.len(), costs.arithmetic.len(), "{file}");
+        if let Some(module) = bundled {
+            // The bundled module's constants are these counts.
+            let i = eldyn_robots::MODULE_NAMES
+                .iter()
+                .position(|m| *m == module)
+                .unwrap();
+            assert_eq!(eldyn_robots::OPERATIONS[i], &costs.operations[..], "{file}");
+            assert_eq!(eldyn_robots::ARITHMETIC[i], &costs.arithmetic[..], "{file}");
+        }
         for (&(f, ops), &(g, arithmetic)) in costs.operations.iter().zip(&costs.arithmetic) {
             assert_eq!(f, g, "{file}");
             if f == "solve_mass" {

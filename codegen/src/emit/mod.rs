@@ -465,6 +465,7 @@ fn emit_with(
         "FRICTION_COULOMB",
         "DESCRIPTION",
         "OPERATIONS",
+        "ARITHMETIC",
     ]);
 
     // Parameters as named constants.
@@ -900,10 +901,15 @@ fn emit_with(
         )
     };
     let n_lit = Literal::usize_unsuffixed(n);
-    let op_items = ops.iter().map(|(name, k)| {
-        let k = Literal::usize_unsuffixed(*k);
-        quote!((#name, #k))
-    });
+    let items = |list: &Operations| -> Vec<TokenStream> {
+        list.iter()
+            .map(|(name, k)| {
+                let k = Literal::usize_unsuffixed(*k);
+                quote!((#name, #k))
+            })
+            .collect()
+    };
+    let (op_items, arithmetic_items) = (items(&ops), items(&arithmetic));
     let model_name = &model.name;
     let type_doc = format!(
         " The `{}` model{}.",
@@ -930,6 +936,12 @@ fn emit_with(
         /// a measure of its cost that does not depend on the machine (for `solve_mass`, its
         /// single products, subtractions and divisions).
         pub const OPERATIONS: &[(&str, usize)] = &[#(#op_items),*];
+        /// Run-time arithmetic of each generated function, in the order of `OPERATIONS`:
+        /// its additions, subtractions, multiplications and divisions, less those the
+        /// compiler folds on the parameter constants, without `sin_cos` and `sqrt` calls.
+        /// One operation can hold many (a sum of scaled terms), so this is the measure that
+        /// follows the time through general rotations.
+        pub const ARITHMETIC: &[(&str, usize)] = &[#(#arithmetic_items),*];
         #consts
 
         #[doc = #type_doc]

@@ -355,6 +355,7 @@ pub fn bench(args: &Args) -> Result<(), CliError> {
     let gs: Vec<[f64; 5]> = sg.iter_mut().map(|s| summary(s)).collect();
     let rs: Vec<[f64; 5]> = sr.iter_mut().map(|s| summary(s)).collect();
     let operations = eldyn_robots::OPERATIONS[index];
+    let arithmetic = eldyn_robots::ARITHMETIC[index];
     if args.flag("json") {
         let medians = |v: &[[f64; 5]]| {
             let mut m = serde_json::Map::new();
@@ -373,10 +374,13 @@ pub fn bench(args: &Args) -> Result<(), CliError> {
             }
             serde_json::Value::Object(m)
         };
-        let mut ops = serde_json::Map::new();
-        for (f, k) in operations {
-            ops.insert(f.to_string(), json!(k));
-        }
+        let table = |list: &[(&str, usize)]| {
+            let mut m = serde_json::Map::new();
+            for (f, k) in list {
+                m.insert(f.to_string(), json!(k));
+            }
+            serde_json::Value::Object(m)
+        };
         let out = json!({
             "robot": handle.name(),
             "generated": medians(&gs),
@@ -385,7 +389,8 @@ pub fn bench(args: &Args) -> Result<(), CliError> {
             "spread": {"generated": spreads(&gs), "reference": spreads(&rs), "ratio": spreads(&ratios)},
             "reference_kind": kind,
             "rounds": ROUNDS,
-            "operations": serde_json::Value::Object(ops),
+            "operations": table(operations),
+            "arithmetic": table(arithmetic),
         });
         outln!("{}", serde_json::to_string(&out)?);
     } else {
@@ -414,8 +419,12 @@ pub fn bench(args: &Args) -> Result<(), CliError> {
                 ratios[i][2]
             );
         }
-        let counts: Vec<String> = operations.iter().map(|(f, k)| format!("{f} {k}")).collect();
-        outln!("operations: {}", counts.join(", "));
+        let list = |l: &[(&str, usize)]| {
+            let counts: Vec<String> = l.iter().map(|(f, k)| format!("{f} {k}")).collect();
+            counts.join(", ")
+        };
+        outln!("operations: {}", list(operations));
+        outln!("arithmetic: {}", list(arithmetic));
     }
     Ok(())
 }
