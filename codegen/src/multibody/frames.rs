@@ -16,7 +16,7 @@
 //! inertia (and, for the regressor, each unit inertia) is carried into the chosen frame
 //! symbolically, so the named parameter constants and θ keep their meaning.
 
-use crate::expr::{Graph, NodeId, Op, Operand, Schedule, VarKind};
+use crate::expr::{Graph, NodeId, Schedule};
 use crate::tree::{mat3_mul, mat3_transpose, mat3_vec, rot_z, Mat3, RigidBodyTree, Vec3};
 
 /// The operations of the schedule of `outputs` that read a coordinate, a velocity or an
@@ -24,20 +24,7 @@ use crate::tree::{mat3_mul, mat3_transpose, mat3_vec, rot_z, Mat3, RigidBodyTree
 /// compiler has folded the ones on the named parameter constants alone (which the chosen
 /// frames add, rotating each body's inertia).
 pub(super) fn runtime_ops(g: &Graph, outputs: &[NodeId]) -> usize {
-    let s = Schedule::new(g, outputs);
-    let mut dynamic = vec![false; s.ops.len()];
-    for (i, op) in s.ops.iter().enumerate() {
-        let reads = |o: &Operand| match o {
-            Operand::Var(v) => g.var(*v).kind != VarKind::Parameter,
-            Operand::Temp(t) => dynamic[*t],
-            Operand::Const(_) => false,
-        };
-        dynamic[i] = match op {
-            Op::Sum { terms, .. } => terms.iter().any(|(o, _)| reads(o)),
-            Op::Product { num, den } => num.iter().chain(den).any(|(o, _)| reads(o)),
-            Op::Sin(o) | Op::Cos(o) | Op::Sqrt(o) => reads(o),
-        };
-    }
+    let dynamic = Schedule::new(g, outputs).dynamic(g);
     dynamic.iter().filter(|d| **d).count()
 }
 
