@@ -25,7 +25,8 @@ pub struct Costs {
     pub operations: Operations,
     /// Run-time arithmetic: the additions, subtractions, multiplications and divisions of
     /// the emitted code, without those the compiler folds on the named parameters alone
-    /// (see [`Schedule::dynamic`]) and without the `sin_cos` and `sqrt` calls. One
+    /// (see [`Schedule::dynamic`]) and without the calls of `sin_cos`, `sin`, `cos` and
+    /// `sqrt`. One
     /// operation may hold many of them: a sum of scaled terms is one operation, and a
     /// transform through a general rotation is a few such sums. For `solve_mass`, its
     /// single products, subtractions and divisions, as in `operations`.
@@ -938,7 +939,8 @@ fn emit_with(
         pub const OPERATIONS: &[(&str, usize)] = &[#(#op_items),*];
         /// Run-time arithmetic of each generated function, in the order of `OPERATIONS`:
         /// its additions, subtractions, multiplications and divisions, less those the
-        /// compiler folds on the parameter constants, without `sin_cos` and `sqrt` calls.
+        /// compiler folds on the parameter constants, without the calls of `sin_cos`,
+        /// `sin`, `cos` and `sqrt`.
         /// One operation can hold many (a sum of scaled terms), so this is the measure that
         /// follows the time through general rotations.
         pub const ARITHMETIC: &[(&str, usize)] = &[#(#arithmetic_items),*];
