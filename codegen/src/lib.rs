@@ -25,7 +25,7 @@ pub mod urdf;
 
 pub use build::{BoundsMode, Builder};
 pub use diag::Diagnostic;
-pub use emit::{emit_module, emit_module_costed, emit_module_counted, Costs};
+pub use emit::{emit_module, emit_module_costed, Costs};
 pub use model::{Articulated, Coordinate, CoordinateKind, Dynamics, Model};
 
 use std::path::Path;

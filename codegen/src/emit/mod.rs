@@ -409,14 +409,9 @@ pub fn emit_module_with_bounds(
     emit_prepared(model, &dynamics, bounds)
 }
 
-/// Like [`emit_module`], also returning the scheduled operation count of every generated
-/// function (the module's `OPERATIONS`), in emission order.
-pub fn emit_module_counted(model: &mut Model) -> Result<(String, Operations), Diagnostic> {
-    emit_module_costed(model).map(|(text, costs)| (text, costs.operations))
-}
-
-/// Like [`emit_module`], also returning the operation count and the run-time arithmetic
-/// of every generated function.
+/// Like [`emit_module`], also returning the scheduled operation count and the run-time
+/// arithmetic of every generated function (the module's `OPERATIONS` and `ARITHMETIC`), in
+/// emission order.
 pub fn emit_module_costed(model: &mut Model) -> Result<(String, Costs), Diagnostic> {
     let dynamics = model.dynamics();
     emit_counted(model, &dynamics, None)

@@ -7,6 +7,7 @@
 //! ratios.
 
 use crate::args::Args;
+use crate::eval::cost_list;
 use crate::CliError;
 use eldyn_codegen::expr::Evaluator;
 use eldyn_runtime::nalgebra::{DMatrix, DVector, SVector};
@@ -419,12 +420,8 @@ pub fn bench(args: &Args) -> Result<(), CliError> {
                 ratios[i][2]
             );
         }
-        let list = |l: &[(&str, usize)]| {
-            let counts: Vec<String> = l.iter().map(|(f, k)| format!("{f} {k}")).collect();
-            counts.join(", ")
-        };
-        outln!("operations: {}", list(operations));
-        outln!("arithmetic: {}", list(arithmetic));
+        outln!("operations: {}", cost_list(operations));
+        outln!("arithmetic: {}", cost_list(arithmetic));
     }
     Ok(())
 }

@@ -47,13 +47,15 @@ pub fn generate(args: &Args) -> Result<(), CliError> {
     let (text, costs) = eldyn_codegen::emit_module_costed(&mut model)?;
     out!("{text}");
     // The cost of each function on standard error, so the module text stays pipeable.
-    let list = |ops: &[(&str, usize)]| {
-        let counts: Vec<String> = ops.iter().map(|(f, k)| format!("{f} {k}")).collect();
-        counts.join(", ")
-    };
-    eprintln!("operations: {}", list(&costs.operations));
-    eprintln!("arithmetic: {}", list(&costs.arithmetic));
+    eprintln!("operations: {}", cost_list(&costs.operations));
+    eprintln!("arithmetic: {}", cost_list(&costs.arithmetic));
     Ok(())
+}
+
+/// `function count, …` of a cost table, as `generate` and `bench` print it.
+pub fn cost_list(costs: &[(&str, usize)]) -> String {
+    let counts: Vec<String> = costs.iter().map(|(f, k)| format!("{f} {k}")).collect();
+    counts.join(", ")
 }
 
 /// `--gravity x,y,z` for URDF and DH trees.
