@@ -24,21 +24,24 @@ fn short(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
     (rng.range(lo, hi) * 100.0).round() / 100.0
 }
 
-/// One random tree; `rounded` is set when it holds right angles written with fewer digits
-/// than a double has (the generator snaps 3.14159265359 to π and keeps 1.5708 as written).
+/// One random tree; `rounded` is set when it holds right angles written with 11 or 12
+/// digits, which the generator snaps to π/2 and π (1.5708 it keeps as written).
 struct Tree {
     urdf: String,
     rounded: bool,
 }
 
 fn angle(rng: &mut Rng, rounded: &mut bool) -> String {
-    match rng.below(8) {
+    match rng.below(9) {
         0..=2 => "0".into(),
-        3 => {
+        // Read as written: cos 1.5708 = −3.7e-6 is a real entry.
+        3 => ["1.5708", "-1.5708"][rng.below(2)].into(),
+        // Snapped to the right angle they stand for.
+        4 => {
             *rounded = true;
-            ["1.5708", "-1.5708", "3.14159265359", "1.57079632679"][rng.below(4)].into()
+            ["3.14159265359", "1.57079632679"][rng.below(2)].into()
         }
-        4 => ["1.5707963267948966", "-3.141592653589793"][rng.below(2)].into(),
+        5 => ["1.5707963267948966", "-3.141592653589793"][rng.below(2)].into(),
         _ => format!("{}", short(rng, -PI, PI)),
     }
 }
