@@ -170,6 +170,48 @@ fn quaternion_origins_of_urdf_1_1_are_accepted() {
     assert!(close(r[0][1], -1.0) && close(r[1][0], 1.0), "{r:?}");
 }
 
+/// `<visual>`, `<collision>` and `<material>` do not enter the dynamics: published files
+/// carry textures without a file name (iCub), meshes without one, three-component colours,
+/// empty geometries and one-number mesh scales there, which `urdf-rs` refuses. The same
+/// robot with and without them is the same tree, and the inertial data beside them is read.
+#[test]
+fn appearance_elements_are_not_read() {
+    let appearance = r#"<visual><origin xyz="a b c"/><geometry><mesh/></geometry>
+      <material name="m"><texture/></material></visual>
+    <visual><geometry><mesh filename="arm.dae" scale="0.001"/></geometry></visual>
+    <collision><geometry/></collision>
+    <collision><geometry><capsule radius="0.1" length="0.2"/></geometry></collision>"#;
+    let robot = |top: &str, inside: &str| {
+        format!(
+            r#"<robot name="a">
+  {top}
+  <link name="base">{inside}</link>
+  <link name="l1">
+    {inside}
+    <inertial><origin xyz="0 0 0.25"/><mass value="2"/>
+      <inertia ixx="0.03" iyy="0.04" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial>
+    {inside}
+  </link>
+  <joint name="j" type="continuous">
+    <parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>
+  </joint>
+</robot>"#
+        )
+    };
+    let plain = parse_urdf(&robot("", ""), "plain.urdf").unwrap();
+    let dressed = robot(
+        r#"<material name="red"><color rgba="1 0 0"/></material>"#,
+        appearance,
+    );
+    assert!(urdf_rs::read_from_string(&dressed).is_err());
+    let t = parse_urdf(&dressed, "dressed.urdf").unwrap_or_else(|e| panic!("{e}"));
+    assert_same_tree(&plain, &t);
+    assert_eq!(t.bodies[0].inertia.mass, 2.0);
+    // M = Iyy + m·0.25² about the y axis through the joint.
+    let m = crba(&t, &[0.4]).unwrap();
+    assert!(close(m[(0, 0)], 0.04 + 2.0 * 0.0625), "M = {}", m[(0, 0)]);
+}
+
 /// An inertia whose principal moments break the triangle inequality (0.1 + 0.1 < 0.3) is
 /// positive semidefinite and valid URDF: it is used as given. The joint turns about the
 /// default axis x, so M = Ixx + m·0.1² whatever q.

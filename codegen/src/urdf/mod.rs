@@ -12,6 +12,10 @@
 //! joints have no limits; revolute and prismatic joints must have `<limit>`
 //! and keep `lower`/`upper` as coordinate limits; gravity is 9.81 m/s² along
 //! −z of the root link frame.
+//!
+//! `<visual>`, `<collision>` and `<material>` do not enter the dynamics and are
+//! not read: a mesh without a file name, a texture without one or a colour with
+//! three components there does not stop a model from being built.
 
 mod convert;
 mod raw;
@@ -62,7 +66,7 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
             ),
         ));
     }
-    let robot = urdf_rs::read_from_string(text).map_err(|e| {
+    let robot = urdf_rs::read_from_string(&without_appearance(text, &doc)).map_err(|e| {
         src.error(
             index.robot,
             &index.robot_element(),
@@ -71,6 +75,40 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
         )
     })?;
     convert::to_tree(&src, &index, &robot)
+}
+
+/// The text with every `<visual>` and `<collision>` of a link and every `<material>` of the
+/// robot blanked out (newlines kept), for `urdf-rs`, which would otherwise refuse the file
+/// over a geometry or colour the dynamics never uses.
+fn without_appearance(text: &str, doc: &roxmltree::Document) -> String {
+    let root = doc.root_element();
+    let mut ranges = Vec::new();
+    for child in root.children().filter(roxmltree::Node::is_element) {
+        match child.tag_name().name() {
+            "material" => ranges.push(child.range()),
+            "link" => ranges.extend(
+                child
+                    .children()
+                    .filter(|c| matches!(c.tag_name().name(), "visual" | "collision"))
+                    .map(|c| c.range()),
+            ),
+            _ => {}
+        }
+    }
+    if ranges.is_empty() {
+        return text.to_owned();
+    }
+    let mut bytes = text.as_bytes().to_vec();
+    for range in ranges {
+        for b in &mut bytes[range] {
+            if *b != b'\n' {
+                *b = b' ';
+            }
+        }
+    }
+    // Each range runs from an element's `<` to its closing `>`, so only whole characters
+    // were replaced, by ASCII spaces.
+    String::from_utf8(bytes).unwrap_or_else(|_| text.to_owned())
 }
 
 /// Reads and parses a URDF file; errors name the path as given.
