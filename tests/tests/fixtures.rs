@@ -31,6 +31,7 @@
 //! | branched tree | `branched_slider.urdf` |
 //! | mimic joints (`<mimic>`: reversed axis, multiplier and offset, a mimic of a mimic, a source declared later, friction on a mimic joint) | `mimic_gripper.urdf` |
 //! | DH table (modified convention, offsets, tilted gravity) | `scara.dh.toml` |
+//! | no coordinate (every joint fixed): empty vectors and matrices, a solve with no pivot, no coordinate kind imported | `all_fixed.urdf` |
 //! | one coordinate, functions that read no `q` (`_q`) | `slider1.urdf`, `pendulum_mgl98.toml` |
 //! | `sqrt`, `tan`, negative powers, quotient with empty numerator (`1.0 / t`), denominator of several factors | `exotic.toml` |
 //! | math import of sin, cos and sqrt / of no function | `exotic.toml` / `chain4.toml` |
@@ -68,6 +69,7 @@ fn text(module: &str) -> &'static str {
         "no_parameters" => include_str!(concat!(env!("OUT_DIR"), "/no_parameters.rs")),
         "pendulum_mgl98" => include_str!(concat!(env!("OUT_DIR"), "/pendulum_mgl98.rs")),
         "mimic_gripper" => include_str!(concat!(env!("OUT_DIR"), "/mimic_gripper.rs")),
+        "all_fixed" => include_str!(concat!(env!("OUT_DIR"), "/all_fixed.rs")),
         other => panic!("no fixture module {other}"),
     }
 }
@@ -230,6 +232,39 @@ fn emitted_text_covers_every_feature() {
         "pub const DESCRIPTION: &str = \"Corner cases of the Lagrangian format\";",
     );
     has("chain4", "pub const DESCRIPTION: &str = \"\";");
+    // No coordinates.
+    has("all_fixed", "pub const N: usize = 0;");
+    lacks("all_fixed", "CoordinateKind");
+}
+
+/// A description whose every joint is fixed (a mounted tool) has no coordinates. Its module
+/// compiles (without warnings under `cargo clippy -- -D warnings`) and every function, the generic forward
+/// dynamics and the articulated pass give the empty result, not an error.
+#[test]
+fn a_model_without_coordinates_evaluates_to_empty_results() {
+    use eldyn_runtime::Model;
+    use eldyn_tests::generated::all_fixed::{AllFixed, HANDLE, N};
+    assert_eq!(N, 0);
+    let (q, qd) = (SVector::<f64, 0>::zeros(), SVector::<f64, 0>::zeros());
+    let m = AllFixed.mass_matrix(&q);
+    assert_eq!(m.shape(), (0, 0));
+    assert_eq!(AllFixed.coriolis(&q, &qd).shape(), (0, 0));
+    assert_eq!(AllFixed.gravity(&q).len(), 0);
+    assert_eq!(AllFixed.inverse_dynamics(&q, &qd, &qd).len(), 0);
+    assert_eq!(AllFixed.solve_mass(&m, &qd).map(|x| x.len()), Ok(0));
+    assert_eq!(AllFixed.kinetic_energy(&q, &qd), 0.0);
+    let fd = eldyn_runtime::forward_dynamics(&AllFixed, &q, &qd, &qd);
+    assert_eq!(fd.map(|x| x.len()), Ok(0));
+    assert_eq!(
+        AllFixed
+            .forward_dynamics_articulated(&q, &qd, &qd)
+            .map(|x| x.len()),
+        Ok(0)
+    );
+    let erased: &dyn DynModel = &HANDLE;
+    assert_eq!(erased.dof(), 0);
+    let mut out: [f64; 0] = [];
+    assert!(erased.mass_matrix(&[], &mut out).is_ok());
 }
 
 /// Every fixture module with its symbolic model.
@@ -352,7 +387,7 @@ fn tree_friction(tree: &RigidBodyTree, qd: &[f64]) -> Vec<f64> {
 #[test]
 fn tree_fixtures_equal_the_reference_rnea_and_crba_with_friction() {
     let trees = trees();
-    assert_eq!(trees.len(), 7, "URDF and DH fixtures");
+    assert_eq!(trees.len(), 8, "URDF and DH fixtures");
     for (h, file, tree, sym) in trees {
         let n = h.dof();
         let mut rng = Rng::new(43);

@@ -753,7 +753,7 @@ fn emit_with(
                         #lets
                         #stmts
                         #checks
-                        let qdd = #out;
+                        let qdd: SVector<f64, N> = #out;
                         if qdd.iter().all(|e| e.is_finite()) {
                             Ok(qdd)
                         } else {
@@ -917,9 +917,19 @@ fn emit_with(
             .unwrap_or_default()
     );
     let description = model.description.clone().unwrap_or_default();
+    // A model without coordinates names no coordinate kind.
+    let runtime_use = if model.dof() == 0 {
+        quote!(
+            use ::eldyn_runtime::{Coordinate, Erased, Model};
+        )
+    } else {
+        quote!(
+            use ::eldyn_runtime::{Coordinate, CoordinateKind, Erased, Model};
+        )
+    };
     let tokens = quote! {
         use ::eldyn_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};
-        use ::eldyn_runtime::{Coordinate, CoordinateKind, Erased, Model};
+        #runtime_use
         #math_use
 
         /// Number of generalized coordinates.

@@ -121,15 +121,27 @@ pub(super) fn emit(n: usize, nz: &[Vec<bool>]) -> Solve {
     let doc = format!(
         " Solves M x = b by M = Lᵀ D L in straight-line code, pivots from the last coordinate to the first, skipping the entries of M and L that are zero for every q; {ops} operations. `m` must be this model's M(q): its structurally zero entries are not read."
     );
+    // Without coordinates there is nothing to read and no pivot to fail.
+    let (m, b, error_use) = if n == 0 {
+        (quote!(_m), quote!(_b), TokenStream::new())
+    } else {
+        (
+            quote!(m),
+            quote!(b),
+            quote!(
+                use ::eldyn_runtime::DynamicsError;
+            ),
+        )
+    };
     let tokens = quote! {
         #[doc = #doc]
         #[inline]
         fn solve_mass(
             &self,
-            m: &SMatrix<f64, N, N>,
-            b: &SVector<f64, N>,
+            #m: &SMatrix<f64, N, N>,
+            #b: &SVector<f64, N>,
         ) -> Result<SVector<f64, N>, ::eldyn_runtime::DynamicsError> {
-            use ::eldyn_runtime::DynamicsError;
+            #error_use
             #stmts
             Ok(#x)
         }
