@@ -101,6 +101,36 @@ fn eval_of_a_file_uses_the_interpreter_and_agrees() {
     }
 }
 
+/// A description whose every joint is fixed has no coordinates: `eval` needs no `--q` and
+/// prints empty results, and `bounds` says why there is nothing to bound, without a panic.
+#[test]
+fn a_description_without_coordinates_evaluates_and_bounds_cleanly() {
+    let file = "tests/fixtures/generated/all_fixed.urdf";
+    let v = json(&eldyn(&["eval", file, "--json"]));
+    assert_eq!(v["names"], serde_json::json!([]));
+    for key in ["M", "C", "g", "tau"] {
+        assert_eq!(v[key], serde_json::json!([]), "{key}");
+    }
+    let v = json(&eldyn(&["eval", file, "--q", "", "--qd", "", "--json"]));
+    assert_eq!(v["M"], serde_json::json!([]));
+    let v = json(&eldyn(&["bounds", file, "--json"]));
+    assert_eq!(
+        v["tight"]["lambda_min"]["unbounded"],
+        "the model has no coordinates"
+    );
+    // A robot with coordinates still needs them.
+    let out = eldyn(&[
+        "eval",
+        "robots/descriptions/ur5.urdf",
+        "--q",
+        "",
+        "--qd",
+        "0",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("expected 6 values, got 0"));
+}
+
 #[test]
 fn list_names_every_bundled_robot() {
     let out = eldyn(&["list"]);

@@ -182,11 +182,18 @@ pub fn compute_bounds_with_progress(
     // over parameter intervals the graph's enclosures (bisected along the parameters too)
     // are used instead.
     // They also assume the Christoffel form of a symmetric M.
-    if options.parameters.is_empty() && model.symmetric_mass && model.explicit_coriolis.is_none() {
+    if n > 0
+        && options.parameters.is_empty()
+        && model.symmetric_mass
+        && model.explicit_coriolis.is_none()
+    {
         attach_trigonometric_forms(&ctx, dynamics, &mut jobs);
     }
     // The Christoffel derivatives are the most work: start them first.
-    let mut start_order: Vec<usize> = (0..jobs.len()).filter(|&i| !jobs[i].skip).collect();
+    // A model without coordinates (every joint fixed) has nothing to bound.
+    let mut start_order: Vec<usize> = (0..jobs.len())
+        .filter(|&i| n > 0 && !jobs[i].skip)
+        .collect();
     start_order.sort_by_key(|&i| std::cmp::Reverse(jobs[i].outputs.len()));
     let total = start_order.len() as f64;
     let threads = std::thread::available_parallelism()
@@ -226,6 +233,7 @@ pub fn compute_bounds_with_progress(
                 values.push(v);
                 stats.push(s);
             }
+            None if n == 0 => values.push(Err("the model has no coordinates".into())),
             None => values.push(Err(format!(
                 "not computed (only the {} constants were asked for)",
                 if job.name.starts_with("tight.") {

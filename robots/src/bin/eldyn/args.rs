@@ -91,8 +91,12 @@ impl Args {
     }
 }
 
-/// Parses `a,b,c` into finite numbers.
+/// Parses `a,b,c` into finite numbers; empty text is the empty vector (a model without
+/// coordinates).
 pub fn parse_vector(text: &str) -> Result<Vec<f64>, String> {
+    if text.trim().is_empty() {
+        return Ok(Vec::new());
+    }
     text.split(',')
         .map(|s| {
             let s = s.trim();

@@ -102,7 +102,7 @@ pub fn eval(args: &Args) -> Result<(), CliError> {
         )));
     };
     let n = r.names.len();
-    let rows = |v: &[f64]| -> Vec<Vec<f64>> { v.chunks(n).map(|c| c.to_vec()).collect() };
+    let rows = |v: &[f64]| -> Vec<Vec<f64>> { v.chunks(n.max(1)).map(|c| c.to_vec()).collect() };
     if args.flag("json") {
         let out = json!({"robot": r.robot, "names": r.names, "M": rows(&r.m), "C": rows(&r.c), "g": r.g, "tau": r.tau});
         outln!("{}", serde_json::to_string(&out)?);
@@ -111,7 +111,7 @@ pub fn eval(args: &Args) -> Result<(), CliError> {
         let mat = |label: &str, v: &[f64]| {
             outln!("{label} =");
             let cells = numbers(v);
-            for row in cells.chunks(n) {
+            for row in cells.chunks(n.max(1)) {
                 let row: Vec<String> = row.iter().map(|c| format!("{c:>14}")).collect();
                 outln!("  [{}]", row.join(" "));
             }
@@ -131,13 +131,19 @@ pub fn eval(args: &Args) -> Result<(), CliError> {
 /// q, q̇ and q̈ as given on the command line.
 type StateArgs = (Vec<f64>, Vec<f64>, Vec<f64>);
 
+/// A model without coordinates (every joint fixed) needs neither `--q` nor `--qd`.
 fn state(args: &Args, n: usize) -> Result<StateArgs, CliError> {
-    let q = args
-        .vector("q", n)?
-        .ok_or_else(|| CliError(format!("missing --q ({n} comma-separated values)")))?;
-    let qd = args
-        .vector("qd", n)?
-        .ok_or_else(|| CliError(format!("missing --qd ({n} comma-separated values)")))?;
+    let given = |name: &str| -> Result<Vec<f64>, CliError> {
+        match args.vector(name, n)? {
+            Some(v) => Ok(v),
+            None if n == 0 => Ok(Vec::new()),
+            None => Err(CliError(format!(
+                "missing --{name} ({n} comma-separated values)"
+            ))),
+        }
+    };
+    let q = given("q")?;
+    let qd = given("qd")?;
     let qdd = args.vector("qdd", n)?.unwrap_or_else(|| vec![0.0; n]);
     Ok((q, qd, qdd))
 }

@@ -149,7 +149,7 @@ fn print_report(r: &Report, args: &Args) -> Result<(), CliError> {
                 + r.nominal[k]
         })
         .collect();
-    let rows: Vec<Vec<f64>> = r.y.chunks(p).map(<[f64]>::to_vec).collect();
+    let rows: Vec<Vec<f64>> = r.y.chunks(p.max(1)).map(<[f64]>::to_vec).collect();
     if args.flag("json") {
         let params: Vec<_> = r
             .parameters
