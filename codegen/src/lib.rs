@@ -149,7 +149,7 @@ pub fn load_str_with(
         }
         tree.gravity = g;
     }
-    limits::check_joints(display, tree.bodies.len(), tree.dof())?;
+    limits::check_tree(display, &tree)?;
     Ok(multibody::tree_model(&tree, display))
 }
 

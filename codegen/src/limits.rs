@@ -11,7 +11,9 @@
 //! | [`MAX_FILE_BYTES`] | 1 MiB | every description file |
 //! | [`MAX_XML_DEPTH`] | 64 | element nesting in URDF files |
 //! | [`MAX_TOML_DEPTH`] | 32 | nesting of arrays and tables in TOML files |
-//! | [`MAX_DOF`] | 24 | generalized coordinates (non-fixed joints, mimic joints included; `[[coordinates]]`) |
+//! | [`MAX_DOF`] | 24 | generalized coordinates of a Lagrangian model (`[[coordinates]]`) |
+//! | [`MAX_TREE_JOINTS`] | 40 | movable joints of a URDF or DH tree, mimic joints included |
+//! | [`MAX_ANCESTOR_PAIRS`] | 300 | pairs of movable joints of a tree on one path from the base (a chain of 24) |
 //! | [`MAX_BODIES`] | 512 | links of a URDF file, rows of a DH table |
 //! | [`MAX_NESTING`] | 256 | parentheses, calls and unary signs in one expression |
 //! | [`MAX_TOKENS`] | 100 000 | tokens of one expression |
@@ -40,10 +42,23 @@ pub const MAX_XML_DEPTH: usize = 64;
 /// How deep arrays and tables may nest in a TOML description (the formats need 3 levels).
 pub const MAX_TOML_DEPTH: usize = 32;
 
-/// The most generalized coordinates a model may have. The derived dynamics grow as a
-/// high power of n (a 24-joint chain generates in about 8 s into a 6 MB module), so the
-/// limit keeps every accepted model's generation bounded.
+/// The most generalized coordinates a Lagrangian model may have. Its derived dynamics grow
+/// as a high power of n, so the limit keeps every accepted model's generation bounded.
 pub const MAX_DOF: usize = 24;
+
+/// The most movable joints (mimic joints included, each a body of the passes) a URDF or DH
+/// tree may have. A humanoid has about 30 (Talos and iCub 32 coordinates, PR2 20 and 10
+/// mimic joints). With [`MAX_ANCESTOR_PAIRS`] it bounds the generated code; N² and N³
+/// arrays of the runtime (the Christoffel matrices, 512 KB at 40) stay within a thread's
+/// stack.
+pub const MAX_TREE_JOINTS: usize = 40;
+
+/// The most pairs (i, j) of movable joints of a tree with j on the path from the base to i,
+/// i itself included: what the composite passes of M and C and the regressor grow with
+/// (M carries one force, C three, over each pair). 300 is a chain of 24 joints, which
+/// generates in seconds into a module of a few MB (README, "Input limits"); a humanoid of 32
+/// coordinates (Talos) has 156 and generates in about 2 s into 3 MB.
+pub const MAX_ANCESTOR_PAIRS: usize = 300;
 
 /// The most operands (terms of sums, factors of products, arguments of functions) that the
 /// expressions of a Lagrangian model may have together, after like terms are collected.
@@ -67,18 +82,34 @@ pub fn check_file_size(display: &str, bytes: usize) -> Result<(), Diagnostic> {
     Ok(())
 }
 
-/// Refuses a tree with more than [`MAX_DOF`] movable joints, mimic joints included (each
-/// is a body of the symbolic passes, though not a coordinate).
-pub fn check_joints(display: &str, joints: usize, dof: usize) -> Result<(), Diagnostic> {
-    if joints == dof {
-        return check_dof(display, dof);
+/// Refuses a tree with more than [`MAX_TREE_JOINTS`] movable joints, mimic joints included
+/// (each is a body of the passes, though not a coordinate), or more than
+/// [`MAX_ANCESTOR_PAIRS`] pairs of them on one path from the base.
+pub fn check_tree(display: &str, tree: &crate::tree::RigidBodyTree) -> Result<(), Diagnostic> {
+    let (joints, dof) = (tree.bodies.len(), tree.dof());
+    if joints > MAX_TREE_JOINTS {
+        let message = if joints == dof {
+            format!("the model has {dof} coordinates, more than the limit of {MAX_TREE_JOINTS}")
+        } else {
+            format!(
+                "the tree has {joints} movable joints ({dof} coordinates and {} mimic joints), more than the limit of {MAX_TREE_JOINTS}",
+                joints - dof
+            )
+        };
+        return Err(Diagnostic::new(display, message));
     }
-    if joints > MAX_DOF {
+    // Parents come before their children: each body's path length from its parent's.
+    let mut depth = vec![0usize; joints];
+    for (i, b) in tree.bodies.iter().enumerate() {
+        depth[i] = 1 + b.parent.map_or(0, |p| depth[p]);
+    }
+    let pairs: usize = depth.iter().sum();
+    if pairs > MAX_ANCESTOR_PAIRS {
+        let deepest = depth.iter().max().copied().unwrap_or(0);
         return Err(Diagnostic::new(
             display,
             format!(
-                "the tree has {joints} movable joints ({dof} coordinates and {} mimic joints), more than the limit of {MAX_DOF}",
-                joints - dof
+                "the tree's {joints} movable joints make {pairs} pairs of a joint and a joint on its path from the base (itself included; the deepest path has {deepest} joints), more than the limit of {MAX_ANCESTOR_PAIRS}, that of a chain of 24"
             ),
         ));
     }

@@ -143,7 +143,11 @@ fn huge_generated_inputs_are_refused_without_crashing() {
             lagrangian(&vec!["q"; 60_000].join(" + ")),
             "longer than 100000 tokens",
         ),
-        ("chain.urdf", chain, "the model has 30 coordinates"),
+        (
+            "chain.urdf",
+            chain,
+            "the tree's 30 movable joints make 465 pairs",
+        ),
     ];
     for (name, text, message) in &cases {
         let path = dir.join(name);

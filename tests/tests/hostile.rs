@@ -6,8 +6,8 @@
 //! thread's stack, so passing shows the recursion is bounded.
 
 use eldyn_codegen::limits::{
-    MAX_BODIES, MAX_DOF, MAX_EXPONENT, MAX_FILE_BYTES, MAX_NESTING, MAX_TERMS, MAX_TOKENS,
-    MAX_TOML_DEPTH, MAX_XML_DEPTH,
+    MAX_ANCESTOR_PAIRS, MAX_BODIES, MAX_DOF, MAX_EXPONENT, MAX_FILE_BYTES, MAX_NESTING, MAX_TERMS,
+    MAX_TOKENS, MAX_TOML_DEPTH, MAX_TREE_JOINTS, MAX_XML_DEPTH,
 };
 use eldyn_tests::workspace;
 use std::path::Path;
@@ -92,6 +92,24 @@ fn urdf_chain(n: usize, extra: usize) -> String {
     }
     for i in 0..extra {
         s += &format!("<link name=\"f{i}\"/>\n<joint name=\"fj{i}\" type=\"fixed\"><parent link=\"l0\"/><child link=\"f{i}\"/></joint>\n");
+    }
+    s + "</robot>\n"
+}
+
+/// `arms` chains of `n` continuous joints each, every chain on the base link.
+fn urdf_star(arms: usize, n: usize) -> String {
+    let mut s = String::from("<robot name=\"star\">\n<link name=\"base\"/>\n");
+    for a in 0..arms {
+        for i in 1..=n {
+            let parent = if i == 1 {
+                "base".to_string()
+            } else {
+                format!("a{a}l{}", i - 1)
+            };
+            s += &format!(
+                "<link name=\"a{a}l{i}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial></link>\n<joint name=\"a{a}j{i}\" type=\"continuous\"><parent link=\"{parent}\"/><child link=\"a{a}l{i}\"/><origin xyz=\"0 0.1 0.1\"/><axis xyz=\"0 1 0\"/></joint>\n"
+            );
+        }
     }
     s + "</robot>\n"
 }
@@ -241,26 +259,33 @@ fn oversized_descriptions_are_refused_with_the_limit() {
         "{e}"
     );
     assert!(e.starts_with("terms.toml: "), "{e}");
-    // Too many coordinates or bodies, in every format.
-    let e = refused("chain.urdf", &urdf_chain(MAX_DOF + 1, 0));
+    // Too many coordinates or bodies, in every format. A tree is bounded by its pairs of
+    // joints on one path from the base (a chain of 25 has 325) ...
+    let e = refused("chain.urdf", &urdf_chain(25, 0));
     assert!(
         e.contains(&format!(
-            "the model has {} coordinates, more than the limit of {MAX_DOF}",
-            MAX_DOF + 1
+            "the tree's 25 movable joints make 325 pairs of a joint and a joint on its path from the base (itself included; the deepest path has 25 joints), more than the limit of {MAX_ANCESTOR_PAIRS}"
         )),
         "{e}"
     );
-    // Mimic joints are bodies of the passes, though not coordinates: the limit counts them.
-    let mut mimics = urdf_chain(MAX_DOF + 1, 0);
-    for i in (2..=MAX_DOF + 1).step_by(2) {
-        let joint = format!("<child link=\"l{i}\"/>");
-        mimics = mimics.replacen(&joint, &format!("{joint}<mimic joint=\"j1\"/>"), 1);
+    // ... and by its movable joints: six arms of seven.
+    let e = refused("star.urdf", &urdf_star(6, 7));
+    assert!(
+        e.contains(&format!(
+            "the model has 42 coordinates, more than the limit of {MAX_TREE_JOINTS}"
+        )),
+        "{e}"
+    );
+    // Mimic joints are bodies of the passes, though not coordinates: the limits count them.
+    let mut mimics = urdf_star(6, 7);
+    for i in (2..=7).step_by(2) {
+        let joint = format!("<child link=\"a0l{i}\"/>");
+        mimics = mimics.replacen(&joint, &format!("{joint}<mimic joint=\"a0j1\"/>"), 1);
     }
     let e = refused("mimics.urdf", &mimics);
     assert!(
         e.contains(&format!(
-            "the tree has {} movable joints (13 coordinates and 12 mimic joints), more than the limit of {MAX_DOF}",
-            MAX_DOF + 1
+            "the tree has 42 movable joints (39 coordinates and 3 mimic joints), more than the limit of {MAX_TREE_JOINTS}"
         )),
         "{e}"
     );
@@ -271,9 +296,9 @@ fn oversized_descriptions_are_refused_with_the_limit() {
         e.contains(&format!("more than the limit of {MAX_BODIES}")),
         "{e}"
     );
-    let e = refused("rows.dh.toml", &dh_rows(MAX_DOF + 1));
+    let e = refused("rows.dh.toml", &dh_rows(25));
     assert!(
-        e.contains(&format!("more than the limit of {MAX_DOF}")),
+        e.contains(&format!("325 pairs of a joint and a joint on its path from the base (itself included; the deepest path has 25 joints), more than the limit of {MAX_ANCESTOR_PAIRS}")),
         "{e}"
     );
     let e = refused("rows.dh.toml", &dh_rows(MAX_BODIES + 1));
@@ -324,12 +349,17 @@ fn large_descriptions_within_the_limits_generate() {
         groups >= 2999 / eldyn_codegen::emit::MAX_CHAIN,
         "{groups} groups"
     );
-    // The largest chain and tree the limits allow.
+    // The largest chain and tree the limits allow: a chain of 24 with 300 pairs, and
+    // forty joints in five arms of eight (180 pairs), as a humanoid's limbs.
     let model = eldyn_codegen::load_str(
-        &urdf_chain(MAX_DOF, MAX_BODIES - MAX_DOF - 1),
+        &urdf_chain(24, MAX_BODIES - 24 - 1),
         Path::new("c.urdf"),
         "c.urdf",
     )
     .unwrap();
-    assert_eq!(model.dof(), MAX_DOF);
+    assert_eq!(model.dof(), 24);
+    let mut model =
+        eldyn_codegen::load_str(&urdf_star(5, 8), Path::new("s.urdf"), "s.urdf").unwrap();
+    assert_eq!(model.dof(), MAX_TREE_JOINTS);
+    eldyn_codegen::emit_module(&mut model).unwrap();
 }
