@@ -82,7 +82,7 @@ def relative(got, want):
     return float(diff / max(scale, 1e-300))
 
 
-def check(exe, path):
+def check(exe, path, tol, diff_tol=1e-7):
     rng = np.random.default_rng(zlib.crc32(Path(path).name.encode()))
     try:
         model = pin.buildModelFromUrdf(path, mimic=True)
@@ -129,7 +129,7 @@ def check(exe, path):
     else:
         e["C"] = relative(c, pin.computeCoriolisMatrix(model, data, qp, qd)[ix])
     # A central difference of step 1e-6 is good to about 1e-9 of M's scale.
-    ok = all(v <= (DIFF_TOL if k == "Mdot=C+CT" else TOL) for k, v in e.items())
+    ok = all(v <= (diff_tol if k == "Mdot=C+CT" else tol) for k, v in e.items())
     text = f"n={nv} " + " ".join(f"{k} {v:.0e}" for k, v in e.items())
     return text, ok
 
@@ -140,11 +140,9 @@ if __name__ == "__main__":
     p.add_argument("--tol", type=float, default=1e-9)
     p.add_argument("files", nargs="+")
     a = p.parse_args()
-    TOL = a.tol
-    DIFF_TOL = 1e-7
     bad = 0
     for f in a.files:
-        text, ok = check(a.eldyn, f)
+        text, ok = check(a.eldyn, f, a.tol)
         bad += not ok
         print(f"{f}: {text}{'' if ok else '  <-- DISAGREES'}", flush=True)
     sys.exit(1 if bad else 0)

@@ -182,11 +182,7 @@ pub fn compute_bounds_with_progress(
     // over parameter intervals the graph's enclosures (bisected along the parameters too)
     // are used instead.
     // They also assume the Christoffel form of a symmetric M.
-    if n > 0
-        && options.parameters.is_empty()
-        && model.symmetric_mass
-        && model.explicit_coriolis.is_none()
-    {
+    if options.parameters.is_empty() && model.symmetric_mass && model.explicit_coriolis.is_none() {
         attach_trigonometric_forms(&ctx, dynamics, &mut jobs);
     }
     // The Christoffel derivatives are the most work: start them first.

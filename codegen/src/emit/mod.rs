@@ -918,18 +918,10 @@ fn emit_with(
     );
     let description = model.description.clone().unwrap_or_default();
     // A model without coordinates names no coordinate kind.
-    let runtime_use = if model.dof() == 0 {
-        quote!(
-            use ::eldyn_runtime::{Coordinate, Erased, Model};
-        )
-    } else {
-        quote!(
-            use ::eldyn_runtime::{Coordinate, CoordinateKind, Erased, Model};
-        )
-    };
+    let kind_use = (n > 0).then(|| quote!(CoordinateKind,));
     let tokens = quote! {
         use ::eldyn_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};
-        #runtime_use
+        use ::eldyn_runtime::{Coordinate, #kind_use Erased, Model};
         #math_use
 
         /// Number of generalized coordinates.
