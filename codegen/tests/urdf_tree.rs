@@ -212,6 +212,81 @@ fn appearance_elements_are_not_read() {
     assert!(close(m[(0, 0)], 0.04 + 2.0 * 0.0625), "M = {}", m[(0, 0)]);
 }
 
+/// The specification says fixed joints do not use `<axis>` or `<limit>`, and nothing in
+/// the dynamics uses `<calibration>` or `<safety_controller>`: published files with a
+/// misspelt axis on a fixed joint (`xzy`), a fixed joint's limit without `velocity`, or a
+/// safety controller without `k_velocity` build the same tree as without them, though
+/// `urdf-rs` refuses each. The revolute joint's own axis and limits are still read.
+#[test]
+fn what_a_joint_does_not_use_is_not_read() {
+    let robot = |fixed_extra: &str, moving_extra: &str| {
+        format!(
+            r#"<robot name="a">
+  <link name="base"/>
+  <link name="plate"/>
+  <link name="l1">
+    <inertial><origin xyz="0 0 0.25"/><mass value="2"/>
+      <inertia ixx="0.03" iyy="0.04" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="top" type="fixed">
+    <origin xyz="0 0 0.1"/><parent link="base"/><child link="plate"/>{fixed_extra}
+  </joint>
+  <joint name="j" type="revolute">
+    <parent link="plate"/><child link="l1"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="2" effort="5" velocity="1"/>{moving_extra}
+  </joint>
+</robot>"#
+        )
+    };
+    let plain = parse_urdf(&robot("", ""), "plain.urdf").unwrap();
+    let extras = [
+        (r#"<axis xzy="0 0 1"/>"#, ""),
+        (r#"<axis xyz="0 0 0"/><limit lower="3" upper="-3"/>"#, ""),
+        (r#"<mimic/>"#, r#"<calibration rising="x"/>"#),
+        ("", r#"<safety_controller soft_lower_limit="-1"/>"#),
+    ];
+    for (fixed_extra, moving_extra) in extras {
+        let text = robot(fixed_extra, moving_extra);
+        assert!(
+            urdf_rs::read_from_string(&text).is_err(),
+            "{fixed_extra} {moving_extra}"
+        );
+        let t = parse_urdf(&text, "extra.urdf").unwrap_or_else(|e| panic!("{e}"));
+        assert_same_tree(&plain, &t);
+        assert_eq!(t.bodies[0].joint.axis, [0.0, 1.0, 0.0]);
+    }
+    // The same misspelt axis on the revolute joint is an error at its line.
+    let text = robot("", "").replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xzy="0 1 0"/>"#);
+    let line = text.lines().position(|l| l.contains("xzy")).unwrap() + 1;
+    let e = parse_urdf(&text, "bad.urdf").unwrap_err().to_string();
+    assert!(
+        e.contains(&format!("bad.urdf:{line}:")) && e.contains("`xyz`"),
+        "{e}"
+    );
+}
+
+/// Gazebo extensions often use a namespace prefix that the file never declares
+/// (`<sensor:camera>`); the TinyXML reader of ROS accepts them, and so does eldyn. An error
+/// later on the root element's line (the whole file on one line) keeps its column as
+/// written.
+#[test]
+fn undeclared_namespace_prefixes_are_accepted() {
+    let body = r#"<link name="base"/><link name="l1"><inertial><mass value="2"/>
+      <inertia ixx="0.03" iyy="0.04" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j" type="continuous"><parent link="base"/><child link="l1"/></joint>"#;
+    let plain = parse_urdf(&format!(r#"<robot name="a">{body}</robot>"#), "p.urdf").unwrap();
+    let gazebo = r#"<gazebo reference="l1"><sensor:camera name="rgb"><controller:plugin
+        name="c" xacro:x="1"/></sensor:camera></gazebo>"#;
+    let text = format!(r#"<robot name="a">{gazebo}{body}</robot>"#);
+    assert!(roxmltree::Document::parse(&text).is_err());
+    let t = parse_urdf(&text, "gazebo.urdf").unwrap_or_else(|e| panic!("{e}"));
+    assert_same_tree(&plain, &t);
+    let one_line = r#"<robot name="a"><gazebo><s:x/></gazebo><link name="b"><inertial><mass value="-1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#;
+    let e = parse_urdf(one_line, "line.urdf").unwrap_err().to_string();
+    let col = one_line.find("<mass").unwrap() + 1;
+    assert!(e.contains(&format!("line.urdf:1:{col}")), "{e}");
+}
+
 /// An inertia whose principal moments break the triangle inequality (0.1 + 0.1 < 0.3) is
 /// positive semidefinite and valid URDF: it is used as given. The joint turns about the
 /// default axis x, so M = Ixx + m·0.1² whatever q.

@@ -3,21 +3,27 @@
 //! The file is parsed twice: with `roxmltree` to check it against the URDF
 //! specification and to locate every element (line and column), and with
 //! `urdf-rs` for the values. Everything the specification allows but eldyn
-//! cannot model (floating, planar and mimic joints) is rejected with a
+//! cannot model (floating, planar and spherical joints) is rejected with a
 //! located [`FrontendError`].
 //!
 //! Conventions (URDF specification): a missing `<axis>` means `(1, 0, 0)`;
 //! axes are normalised; a link without `<inertial>` is massless; the inertial
 //! `<origin rpy>` rotates the inertia tensor into the link frame; continuous
 //! joints have no limits; revolute and prismatic joints must have `<limit>`
-//! and keep `lower`/`upper` as coordinate limits; gravity is 9.81 m/s² along
+//! and keep `lower`/`upper` as coordinate limits; a `<mimic>` joint follows
+//! `multiplier · q + offset` of the joint it names; gravity is 9.81 m/s² along
 //! −z of the root link frame.
 //!
-//! `<visual>`, `<collision>` and `<material>` do not enter the dynamics and are
-//! not read: a mesh without a file name, a texture without one or a colour with
-//! three components there does not stop a model from being built.
+//! What does not enter the dynamics is not read: `<visual>`, `<collision>` and
+//! `<material>` (a mesh without a file name, a texture without one or a colour with
+//! three components does not stop a model from being built), a joint's
+//! `<calibration>` and `<safety_controller>`, and the `<axis>`, `<limit>` and
+//! `<mimic>` of a fixed joint, which the specification says fixed joints do not use.
+//! Namespace prefixes used without a declaration (Gazebo's `<sensor:camera>`), which
+//! the TinyXML reader of ROS accepts, are declared before parsing (see `prefixes`).
 
 mod convert;
+mod prefixes;
 mod raw;
 mod source;
 
@@ -28,22 +34,24 @@ use crate::tree::RigidBodyTree;
 
 /// Parses URDF text. `file` is used only in error messages.
 pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError> {
+    let declared = prefixes::declare_unbound(text);
+    let text: &str = &declared.text;
     let doc = roxmltree::Document::parse(text).map_err(|e| {
         let pos = e.pos();
         FrontendError::new(
             file,
-            (pos.row, pos.col),
+            declared.shift.pos(pos.row, pos.col),
             "",
             "",
             format!("malformed XML: {e}"),
         )
     })?;
+    let src = source::Source::new(file, &doc, declared.shift);
     // urdf-rs (serde-xml-rs) recurses once per element level: refuse deep documents first.
     if let Some(at) = crate::limits::xml_too_deep(text, crate::limits::MAX_XML_DEPTH) {
-        let pos = doc.text_pos_at(at);
         return Err(FrontendError::new(
             file,
-            (pos.row, pos.col),
+            src.pos_at(at),
             "",
             "",
             format!(
@@ -52,7 +60,6 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
             ),
         ));
     }
-    let src = source::Source::new(file, &doc);
     let index = raw::scan(&src)?;
     let bodies = index.links.len().max(index.joints.len());
     if bodies > crate::limits::MAX_BODIES {
@@ -66,7 +73,7 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
             ),
         ));
     }
-    let robot = urdf_rs::read_from_string(&without_appearance(text, &doc)).map_err(|e| {
+    let robot = urdf_rs::read_from_string(&without_unused(text, &doc)).map_err(|e| {
         src.error(
             index.robot,
             &index.robot_element(),
@@ -77,21 +84,39 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
     convert::to_tree(&src, &index, &robot)
 }
 
-/// The text with every `<visual>` and `<collision>` of a link and every `<material>` of the
-/// robot blanked out (newlines kept), for `urdf-rs`, which would otherwise refuse the file
-/// over a geometry or colour the dynamics never uses.
-fn without_appearance(text: &str, doc: &roxmltree::Document) -> String {
+/// The text with every element that does not enter the dynamics blanked out (newlines
+/// kept), for `urdf-rs`, which would otherwise refuse the file over a geometry, a colour
+/// or a fixed joint's axis that the dynamics never uses: a link's `<visual>` and
+/// `<collision>`, the robot's `<material>`, a joint's `<calibration>` and
+/// `<safety_controller>`, and a fixed joint's `<axis>`, `<limit>` and `<mimic>`.
+fn without_unused(text: &str, doc: &roxmltree::Document) -> String {
     let root = doc.root_element();
     let mut ranges = Vec::new();
-    for child in root.children().filter(roxmltree::Node::is_element) {
+    fn elements<'a, 'i>(
+        node: roxmltree::Node<'a, 'i>,
+    ) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> {
+        node.children().filter(roxmltree::Node::is_element)
+    }
+    for child in elements(root) {
         match child.tag_name().name() {
             "material" => ranges.push(child.range()),
             "link" => ranges.extend(
-                child
-                    .children()
+                elements(child)
                     .filter(|c| matches!(c.tag_name().name(), "visual" | "collision"))
                     .map(|c| c.range()),
             ),
+            "joint" => {
+                let fixed = child.attribute("type") == Some("fixed");
+                ranges.extend(
+                    elements(child)
+                        .filter(|c| match c.tag_name().name() {
+                            "calibration" | "safety_controller" => true,
+                            "axis" | "limit" | "mimic" => fixed,
+                            _ => false,
+                        })
+                        .map(|c| c.range()),
+                );
+            }
             _ => {}
         }
     }

@@ -261,7 +261,11 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
             ))
         }
     };
-    let mimic = match child(node, "mimic") {
+    // A fixed joint has no position to couple and no axis or limits to use: the
+    // specification says fixed joints do not use them, so they are not read (files that
+    // turned a gripper's joints into fixed ones keep their <mimic>).
+    let fixed = kind == RawKind::Fixed;
+    let mimic = match child(node, "mimic").filter(|_| !fixed) {
         Some(m) => {
             let joint = match m.attribute("joint") {
                 Some(j) if !j.trim().is_empty() => j.to_owned(),
@@ -276,9 +280,7 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
             };
             let multiplier = scalar(src, m, &element, "multiplier", false)?.unwrap_or(1.0);
             let offset = scalar(src, m, &element, "offset", false)?.unwrap_or(0.0);
-            // A fixed joint has no position to couple: its <mimic> has no effect (files
-            // that turned a gripper's joints into fixed ones keep them).
-            (kind != RawKind::Fixed).then_some(RawMimic {
+            Some(RawMimic {
                 node: m,
                 joint,
                 multiplier,
@@ -290,10 +292,10 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
     let (parent, parent_link) = link_ref(src, node, &element, "parent")?;
     let (child_node, child_link) = link_ref(src, node, &element, "child")?;
     origin(src, node, &element)?;
-    let axis = child(node, "axis");
+    let axis = child(node, "axis").filter(|_| !fixed);
     if let Some(a) = axis {
         let xyz = vec3(src, a, &element, "xyz", true)?.unwrap_or([1.0, 0.0, 0.0]);
-        if kind != RawKind::Fixed && xyz.iter().all(|&x| x == 0.0) {
+        if xyz.iter().all(|&x| x == 0.0) {
             return Err(src.error(
                 a,
                 &element,
@@ -302,7 +304,7 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
             ));
         }
     }
-    let limit = child(node, "limit");
+    let limit = child(node, "limit").filter(|_| !fixed);
     match (kind, limit) {
         (RawKind::Revolute | RawKind::Prismatic, None) => {
             return Err(src.error(
@@ -315,15 +317,9 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
         (_, Some(l)) => {
             let lower = scalar(src, l, &element, "lower", false)?.unwrap_or(0.0);
             let upper = scalar(src, l, &element, "upper", false)?.unwrap_or(0.0);
-            scalar(
-                src,
-                l,
-                &element,
-                "effort",
-                kind != RawKind::Continuous && kind != RawKind::Fixed,
-            )?;
+            scalar(src, l, &element, "effort", kind != RawKind::Continuous)?;
             scalar(src, l, &element, "velocity", true)?;
-            if kind != RawKind::Continuous && kind != RawKind::Fixed && lower > upper {
+            if kind != RawKind::Continuous && lower > upper {
                 return Err(src.error(
                     l,
                     &element,

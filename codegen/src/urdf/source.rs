@@ -2,24 +2,32 @@
 
 use roxmltree::{Document, Node};
 
+use super::prefixes::Shift;
 use crate::frontend_error::FrontendError;
 
 /// The parsed raw document plus the file name, for located errors.
 pub(crate) struct Source<'a, 'input> {
     pub(crate) file: &'a str,
     pub(crate) doc: &'a Document<'input>,
+    /// Declarations inserted into the text before parsing, to map positions back.
+    shift: Shift,
 }
 
 impl<'a, 'input> Source<'a, 'input> {
-    /// Wraps a document.
-    pub(crate) fn new(file: &'a str, doc: &'a Document<'input>) -> Self {
-        Source { file, doc }
+    /// Wraps a document parsed from the file's text with `shift` inserted.
+    pub(crate) fn new(file: &'a str, doc: &'a Document<'input>, shift: Shift) -> Self {
+        Source { file, doc, shift }
+    }
+
+    /// Line and column, in the file as written, of byte `at` of the parsed text.
+    pub(crate) fn pos_at(&self, at: usize) -> (u32, u32) {
+        let p = self.doc.text_pos_at(at);
+        self.shift.pos(p.row, p.col)
     }
 
     /// Line and column of the start of `node`.
     pub(crate) fn pos(&self, node: Node<'_, '_>) -> (u32, u32) {
-        let p = self.doc.text_pos_at(node.range().start);
-        (p.row, p.col)
+        self.pos_at(node.range().start)
     }
 
     /// An error located at `node`.
