@@ -12,7 +12,8 @@
 //! | [`MAX_XML_DEPTH`] | 64 | element nesting in URDF files |
 //! | [`MAX_TOML_DEPTH`] | 32 | nesting of arrays and tables in TOML files |
 //! | [`MAX_DOF`] | 24 | generalized coordinates of a Lagrangian model (`[[coordinates]]`) |
-//! | [`MAX_TREE_JOINTS`] | 40 | movable joints of a URDF or DH tree, mimic joints included |
+//! | [`MAX_TREE_COORDINATES`] | 40 | coordinates of a URDF or DH tree (its free movable joints) |
+//! | [`MAX_TREE_JOINTS`] | 64 | movable joints of a URDF or DH tree, mimic joints included |
 //! | [`MAX_ANCESTOR_PAIRS`] | 300 | pairs of movable joints of a tree on one path from the base (a chain of 24) |
 //! | [`MAX_BODIES`] | 512 | links of a URDF file, rows of a DH table |
 //! | [`MAX_NESTING`] | 256 | parentheses, calls and unary signs in one expression |
@@ -46,12 +47,16 @@ pub const MAX_TOML_DEPTH: usize = 32;
 /// as a high power of n, so the limit keeps every accepted model's generation bounded.
 pub const MAX_DOF: usize = 24;
 
-/// The most movable joints (mimic joints included, each a body of the passes) a URDF or DH
-/// tree may have. A humanoid has about 30 (Talos and iCub 32 coordinates, PR2 20 and 10
-/// mimic joints). With [`MAX_ANCESTOR_PAIRS`] it bounds the generated code; N² and N³
-/// arrays of the runtime (the Christoffel matrices, 512 KB at 40) stay within a thread's
-/// stack.
-pub const MAX_TREE_JOINTS: usize = 40;
+/// The most coordinates (free movable joints) a URDF or DH tree may have. A humanoid has
+/// about 30 (Talos and iCub 32, the full PR2 39). N² and N³ arrays of the runtime (the
+/// Christoffel matrices, 512 KB at 40) stay within a thread's stack.
+pub const MAX_TREE_COORDINATES: usize = 40;
+
+/// The most movable joints, mimic joints included, a URDF or DH tree may have. A mimic
+/// joint is a body of the passes though not a coordinate, so it costs code in proportion
+/// (what the code grows with beyond that is bounded by [`MAX_ANCESTOR_PAIRS`]); Talos with
+/// its grippers has 44 (32 coordinates), the full PR2 45 (39).
+pub const MAX_TREE_JOINTS: usize = 64;
 
 /// The most pairs (i, j) of movable joints of a tree with j on the path from the base to i,
 /// i itself included: what the composite passes of M and C and the regressor grow with
@@ -82,21 +87,28 @@ pub fn check_file_size(display: &str, bytes: usize) -> Result<(), Diagnostic> {
     Ok(())
 }
 
-/// Refuses a tree with more than [`MAX_TREE_JOINTS`] movable joints, mimic joints included
-/// (each is a body of the passes, though not a coordinate), or more than
-/// [`MAX_ANCESTOR_PAIRS`] pairs of them on one path from the base.
+/// Refuses a tree with more than [`MAX_TREE_COORDINATES`] coordinates, more than
+/// [`MAX_TREE_JOINTS`] movable joints, mimic joints included (each is a body of the passes,
+/// though not a coordinate), or more than [`MAX_ANCESTOR_PAIRS`] pairs of them on one path
+/// from the base.
 pub fn check_tree(display: &str, tree: &crate::tree::RigidBodyTree) -> Result<(), Diagnostic> {
     let (joints, dof) = (tree.bodies.len(), tree.dof());
+    if dof > MAX_TREE_COORDINATES {
+        return Err(Diagnostic::new(
+            display,
+            format!(
+                "the model has {dof} coordinates, more than the limit of {MAX_TREE_COORDINATES}"
+            ),
+        ));
+    }
     if joints > MAX_TREE_JOINTS {
-        let message = if joints == dof {
-            format!("the model has {dof} coordinates, more than the limit of {MAX_TREE_JOINTS}")
-        } else {
+        return Err(Diagnostic::new(
+            display,
             format!(
                 "the tree has {joints} movable joints ({dof} coordinates and {} mimic joints), more than the limit of {MAX_TREE_JOINTS}",
                 joints - dof
-            )
-        };
-        return Err(Diagnostic::new(display, message));
+            ),
+        ));
     }
     // Parents come before their children: each body's path length from its parent's.
     let mut depth = vec![0usize; joints];

@@ -7,7 +7,7 @@
 
 use eldyn_codegen::limits::{
     MAX_ANCESTOR_PAIRS, MAX_BODIES, MAX_DOF, MAX_EXPONENT, MAX_FILE_BYTES, MAX_NESTING, MAX_TERMS,
-    MAX_TOKENS, MAX_TOML_DEPTH, MAX_TREE_JOINTS, MAX_XML_DEPTH,
+    MAX_TOKENS, MAX_TOML_DEPTH, MAX_TREE_COORDINATES, MAX_TREE_JOINTS, MAX_XML_DEPTH,
 };
 use eldyn_tests::workspace;
 use std::path::Path;
@@ -112,6 +112,19 @@ fn urdf_star(arms: usize, n: usize) -> String {
         }
     }
     s + "</robot>\n"
+}
+
+/// [`urdf_star`] with every joint of the arms from `first_mimic` on following the first
+/// joint of the first arm.
+fn urdf_star_with_mimics(arms: usize, n: usize, first_mimic: usize) -> String {
+    let mut s = urdf_star(arms, n);
+    for a in first_mimic..arms {
+        for i in 1..=n {
+            let joint = format!("<child link=\"a{a}l{i}\"/>");
+            s = s.replacen(&joint, &format!("{joint}<mimic joint=\"a0j1\"/>"), 1);
+        }
+    }
+    s
 }
 
 /// A DH table of `n` revolute rows.
@@ -268,27 +281,30 @@ fn oversized_descriptions_are_refused_with_the_limit() {
         )),
         "{e}"
     );
-    // ... and by its movable joints: six arms of seven.
+    // ... by its coordinates: six arms of seven ...
     let e = refused("star.urdf", &urdf_star(6, 7));
     assert!(
         e.contains(&format!(
-            "the model has 42 coordinates, more than the limit of {MAX_TREE_JOINTS}"
+            "the model has 42 coordinates, more than the limit of {MAX_TREE_COORDINATES}"
         )),
         "{e}"
     );
-    // Mimic joints are bodies of the passes, though not coordinates: the limits count them.
-    let mut mimics = urdf_star(6, 7);
-    for i in (2..=7).step_by(2) {
-        let joint = format!("<child link=\"a0l{i}\"/>");
-        mimics = mimics.replacen(&joint, &format!("{joint}<mimic joint=\"a0j1\"/>"), 1);
-    }
+    // ... and by its movable joints, mimic joints included: they are bodies of the passes,
+    // though not coordinates. Thirteen arms of five, each joint of the last five arms
+    // following the first joint: 40 coordinates, 65 joints and 195 pairs.
+    let mimics = urdf_star_with_mimics(13, 5, 8);
     let e = refused("mimics.urdf", &mimics);
     assert!(
         e.contains(&format!(
-            "the tree has 42 movable joints (39 coordinates and 3 mimic joints), more than the limit of {MAX_TREE_JOINTS}"
+            "the tree has 65 movable joints (40 coordinates and 25 mimic joints), more than the limit of {MAX_TREE_JOINTS}"
         )),
         "{e}"
     );
+    // One mimic joint fewer is within the limits.
+    let mimics = urdf_star_with_mimics(13, 5, 8);
+    let within = mimics[..mimics.find("<link name=\"a12l5\"").unwrap()].to_string() + "</robot>\n";
+    let model = eldyn_codegen::load_str(&within, Path::new("m.urdf"), "m.urdf").unwrap();
+    assert_eq!((model.dof(), MAX_TREE_JOINTS), (40, 64));
     let e = refused("links.urdf", &urdf_chain(2, MAX_BODIES));
     assert!(e.starts_with("links.urdf:1:1: "), "{e}");
     assert!(e.contains("robot \"chain\""), "{e}");
@@ -350,7 +366,7 @@ fn large_descriptions_within_the_limits_generate() {
         "{groups} groups"
     );
     // The largest chain and tree the limits allow: a chain of 24 with 300 pairs, and
-    // forty joints in five arms of eight (180 pairs), as a humanoid's limbs.
+    // forty coordinates in five arms of eight (180 pairs), as a humanoid's limbs.
     let model = eldyn_codegen::load_str(
         &urdf_chain(24, MAX_BODIES - 24 - 1),
         Path::new("c.urdf"),
@@ -360,6 +376,6 @@ fn large_descriptions_within_the_limits_generate() {
     assert_eq!(model.dof(), 24);
     let mut model =
         eldyn_codegen::load_str(&urdf_star(5, 8), Path::new("s.urdf"), "s.urdf").unwrap();
-    assert_eq!(model.dof(), MAX_TREE_JOINTS);
+    assert_eq!(model.dof(), MAX_TREE_COORDINATES);
     eldyn_codegen::emit_module(&mut model).unwrap();
 }

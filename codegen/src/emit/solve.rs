@@ -14,10 +14,10 @@ use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
 // The longest sum of the solve has N − 1 products after its first term, N at most
-// MAX_TREE_JOINTS for a tree and MAX_DOF for a Lagrangian model: no chain of it needs the
+// MAX_TREE_COORDINATES for a tree and MAX_DOF for a Lagrangian model: no chain of it needs the
 // emitter's splitting.
 const _: () = assert!(crate::limits::MAX_DOF <= super::MAX_CHAIN);
-const _: () = assert!(crate::limits::MAX_TREE_JOINTS <= super::MAX_CHAIN);
+const _: () = assert!(crate::limits::MAX_TREE_COORDINATES <= super::MAX_CHAIN);
 
 /// The emitted `solve_mass` and its operation count.
 pub(super) struct Solve {
@@ -46,7 +46,7 @@ pub(super) fn pattern(n: usize, a: impl Fn(usize, usize) -> bool) -> Vec<Vec<boo
 /// Emits `solve_mass` for an `n × n` M whose factor has the nonzero pattern `nz`
 /// (from [`pattern`]). Names carry coordinate indices: `l{i}_{j}` is L's entry in the row
 /// of coordinate i and the column of coordinate j. Every chain has fewer than N terms, at
-/// most `MAX_TREE_JOINTS` or `MAX_DOF`, below the emitter's `MAX_CHAIN`, so none needs splitting.
+/// most `MAX_TREE_COORDINATES` or `MAX_DOF`, below the emitter's `MAX_CHAIN`, so none needs splitting.
 pub(super) fn emit(n: usize, nz: &[Vec<bool>]) -> Solve {
     let c = |p: usize| n - 1 - p;
     let name = |prefix: &str, p: usize, r: usize| format_ident!("{prefix}{}_{}", c(p), c(r));
