@@ -171,3 +171,19 @@ impl Symbolic {
 pub fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * 1f64.max(a.abs()).max(b.abs())
 }
+
+/// Friction of the reference tree's joints on the coordinates: damping·ẋ + friction·sign(ẋ)
+/// at every joint (sign(0) = 0), with ẋ the joint's rate (a mimic joint's is a·q̇ of the
+/// coordinate it follows), brought onto the coordinates by virtual work.
+pub fn tree_friction(tree: &eldyn_codegen::tree::RigidBodyTree, qd: &[f64]) -> Vec<f64> {
+    let per_joint: Vec<f64> = tree
+        .bodies
+        .iter()
+        .zip(tree.joint_rates(qd))
+        .map(|(b, v)| {
+            let sign = if v == 0.0 { 0.0 } else { v.signum() };
+            b.joint.damping * v + b.joint.friction * sign
+        })
+        .collect();
+    tree.coordinate_forces(&per_joint)
+}

@@ -51,7 +51,7 @@ use eldyn_codegen::tree::{load_description, RigidBodyTree};
 use eldyn_runtime::nalgebra::{SMatrix, SVector};
 use eldyn_runtime::DynModel;
 use eldyn_tests::generated::{MODELS, SOURCES};
-use eldyn_tests::{workspace, Rng, Symbolic};
+use eldyn_tests::{tree_friction, workspace, Rng, Symbolic};
 
 const STATES: usize = 100;
 
@@ -366,22 +366,6 @@ fn trees() -> Vec<(&'static dyn DynModel, String, RigidBodyTree, Symbolic)> {
             (h, file, tree, sym)
         })
         .collect()
-}
-
-/// Friction of the reference tree's joints on the coordinates: damping·ẋ + friction·sign(ẋ)
-/// at every joint (sign(0) = 0), with ẋ the joint's rate (a mimic joint's is a·q̇ of the
-/// coordinate it follows), brought onto the coordinates by virtual work.
-fn tree_friction(tree: &RigidBodyTree, qd: &[f64]) -> Vec<f64> {
-    let per_joint: Vec<f64> = tree
-        .bodies
-        .iter()
-        .zip(tree.joint_rates(qd))
-        .map(|(b, v)| {
-            let sign = if v == 0.0 { 0.0 } else { v.signum() };
-            b.joint.damping * v + b.joint.friction * sign
-        })
-        .collect();
-    tree.coordinate_forces(&per_joint)
 }
 
 #[test]

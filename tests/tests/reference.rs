@@ -4,7 +4,7 @@
 use eldyn_codegen::reference::{coriolis_matrix_fd, coriolis_vector, crba, gravity_vector, rnea};
 use eldyn_codegen::tree::{load_description, RigidBodyTree};
 use eldyn_runtime::DynModel;
-use eldyn_tests::{Rng, Symbolic};
+use eldyn_tests::{tree_friction, Rng, Symbolic};
 
 const STATES: usize = 200;
 
@@ -76,8 +76,8 @@ fn generated_dynamics_equal_the_reference_rnea_and_crba() {
             // τ includes the joints' friction (URDF <dynamics damping friction>), which the
             // rigid-body reference does not model: add it to the reference.
             let mut want = rnea(&tree, &q, &qd, &qdd).unwrap();
-            for (i, b) in tree.bodies.iter().enumerate() {
-                want[i] += b.joint.damping * qd[i] + b.joint.friction * qd[i].signum();
+            for (w, f) in want.iter_mut().zip(tree_friction(&tree, &qd)) {
+                *w += f;
             }
             assert_close("τ", h.name(), &tau, &want, 1e-10);
         }
