@@ -3,18 +3,20 @@
 
     python3 benches/pinocchio_agreement.py [--eldyn PATH] [--tol T] FILE.urdf ...
 
-For each file, at one random state (seeded by the file's name) in the coordinates both
-read, compares
-M, C, g and tau = M qdd + C qd + g + friction with Pinocchio's crba,
+For each file, at one random state (seeded by the file's name) of eldyn's coordinates,
+compares M, C, g and tau = M qdd + C qd + g + friction with Pinocchio's crba,
 computeCoriolisMatrix, computeGeneralizedGravity and rnea (to which the file's
 <dynamics damping friction> is added, a mimic joint's on the coordinate it follows as
-a^2 damping and |a| friction), relative to the largest entry of each. Pinocchio is built
-from the file with mimic=True (fixed base); coordinates are matched by joint name.
+a^2 damping and |a| friction), relative to the largest entry of each.
 
-On a tree with mimic joints Pinocchio's computeCoriolisMatrix is not the Christoffel
-matrix (it meets neither Mdot = C + C^T nor C qd = rnea(q, qd, 0) - g), so there C is
-checked through those two identities instead: Mdot by central differences of
-Pinocchio's crba along qd, to 1e-7.
+Pinocchio is built from the file without mimic joints (fixed base), so that each mimic
+joint is a coordinate of its own, and its results are reduced to eldyn's coordinates
+through the constant map x = G q + o of the mimic constraints: G^T M G, G^T g,
+G^T C(x, G qd) G (the Christoffel symbols of G^T M G are those of M contracted with G)
+and G^T rnea(x, G qd, G qdd). Pinocchio's own mimic joints (mimic=True) are not used:
+they refuse a joint that mimics a later one or one of another kind (a continuous joint
+following a revolute one), and its computeCoriolisMatrix there meets neither
+Mdot = C + C^T nor C qd = rnea(q, qd, 0) - g. Coordinates are matched by joint name.
 
 A file either side refuses is reported with the other side's verdict; only a numeric
 disagreement above --tol (default 1e-9: descriptions that write right angles with 11 or
@@ -25,6 +27,7 @@ bindings of Pinocchio (`pip install pin`) and a built `eldyn`
 
 import argparse
 import json
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -46,10 +49,22 @@ def eldyn_eval(exe, path, q=None, qd=None, qdd=None):
     return json.loads(r.stdout), None
 
 
+def joints_of(path):
+    """The <joint> elements of a URDF file. Namespace prefixes the file never declares
+    (Gazebo's <sensor:camera>, which ROS's TinyXML reader accepts) are renamed first."""
+    text = Path(path).read_text()
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError:
+        text = re.sub(r"<(/?)([A-Za-z_][\w.-]*):", r"<\1\2.", text)
+        root = ET.fromstring(re.sub(r"(\s)(?!xmlns:)([A-Za-z_][\w.-]*):([\w.-]+=)", r"\1\2.\3", text))
+    return root.findall("joint")
+
+
 def friction_of(path, names, qd):
     """Viscous plus Coulomb friction on the coordinates `names` at rates `qd`."""
     # The robot's own <joint>s: a <transmission> names joints with elements of that tag too.
-    joints = {j.get("name"): j for j in ET.parse(path).getroot().findall("joint")}
+    joints = {j.get("name"): j for j in joints_of(path)}
     index = {n: k for k, n in enumerate(names)}
     out = np.zeros(len(names))
     for name, j in joints.items():
@@ -71,67 +86,83 @@ def friction_of(path, names, qd):
     return out
 
 
-def relative(got, want):
-    """Largest difference over the largest entry. A quantity that is zero up to round-off
-    on both sides (a C of 1e-20 against an exact 0) counts as agreeing."""
+def relative(got, want, floor=0.0):
+    """Largest difference over the largest entry (or `floor`, if larger). A quantity that
+    is zero up to round-off on both sides (a C of 1e-20 against an exact 0) counts as
+    agreeing."""
     got, want = np.asarray(got, float), np.asarray(want, float)
     diff = np.max(np.abs(got - want), initial=0.0)
-    scale = np.max(np.abs(want), initial=0.0)
+    scale = max(np.max(np.abs(want), initial=0.0), floor)
     if scale < 1e-12 and diff < 1e-15:
         return 0.0
     return float(diff / max(scale, 1e-300))
 
 
-def check(exe, path, tol, diff_tol=1e-7):
+def coupling(path, model, names):
+    """G and o with Pinocchio's coordinates (every movable joint one, mimic joints too)
+    x = G q + o for eldyn's q (`names`): a mimic joint is a q + b of the joint it names,
+    a mimic of a mimic resolved to the free joint at the end."""
+    joints = {j.get("name"): j for j in joints_of(path)}
+    index = {n: k for k, n in enumerate(names)}
+    g, o = np.zeros((model.nv, len(names))), np.zeros(model.nv)
+    for jid in range(1, model.njoints):
+        name, row = model.names[jid], model.joints[jid].idx_v
+        a, b, source = 1.0, 0.0, name
+        while source not in index:
+            m = joints[source].find("mimic") if source in joints else None
+            if m is None:
+                return None, None
+            # q_source = multiplier q_next + offset.
+            mult, off = float(m.get("multiplier", "1")), float(m.get("offset", "0"))
+            a, b, source = a * mult, a * off + b, m.get("joint")
+        g[row, index[source]] = a
+        o[row] = b
+    return g, o
+
+
+def check(exe, path, tol):
     rng = np.random.default_rng(zlib.crc32(Path(path).name.encode()))
     try:
-        model = pin.buildModelFromUrdf(path, mimic=True)
+        model = pin.buildModelFromUrdf(path)
     except Exception as e:  # Pinocchio refuses the file
-        first, _ = eldyn_eval(exe, path)
-        verdict = "eldyn refuses it too" if first is None else "eldyn reads it"
+        # Generating reads the file without knowing its number of coordinates.
+        r = subprocess.run([exe, "generate", path], capture_output=True, text=True)
+        verdict = "eldyn reads it" if r.returncode == 0 else "eldyn refuses it too: " + (
+            r.stderr.strip().splitlines() or ["failed"])[0]
         return f"Pinocchio refuses it ({str(e).splitlines()[0][:60]}); {verdict}", True
     data = model.createData()
-    nv = model.nv
-    first, err = eldyn_eval(exe, path, np.zeros(nv), np.zeros(nv))
+    # Without --q eldyn reads the file and names how many coordinates it has.
+    first, err = eldyn_eval(exe, path)
+    if first is None and err.startswith("error: missing --q"):
+        n = int(re.search(r"\((\d+) ", err).group(1))
+        first, err = eldyn_eval(exe, path, np.zeros(n), np.zeros(n))
     if first is None:
         return f"eldyn refuses it: {err}", True
     names = first["names"]
-    if len(names) != nv:
-        return f"coordinates: eldyn {len(names)}, Pinocchio {nv}", False
-    idx = np.array([model.joints[model.getJointId(n)].idx_v for n in names], dtype=int)
-    q, qd, qdd = (rng.uniform(-1.5, 1.5, nv), rng.uniform(-1, 1, nv), rng.uniform(-1, 1, nv))
-    out, err = eldyn_eval(exe, path, q[idx], qd[idx], qdd[idx])
+    n = len(names)
+    g, o = coupling(path, model, names)
+    if g is None:
+        return f"coordinates: eldyn {names}, Pinocchio {list(model.names[1:])}", False
+    q, qd, qdd = (rng.uniform(-1.5, 1.5, n), rng.uniform(-1, 1, n), rng.uniform(-1, 1, n))
+    out, err = eldyn_eval(exe, path, q, qd, qdd)
     if out is None:
         return f"eldyn eval failed: {err}", False
-    ix = np.ix_(idx, idx)
-
-    def mass(x):
-        m = pin.crba(model, data, pin.integrate(model, pin.neutral(model), x))
-        return np.triu(m) + np.triu(m, 1).T
-
-    qp = pin.integrate(model, pin.neutral(model), q)
+    qp = pin.integrate(model, pin.neutral(model), g @ q + o)
+    v, a = g @ qd, g @ qdd
+    m = pin.crba(model, data, qp)
+    m = np.triu(m) + np.triu(m, 1).T
     e = {
-        "M": relative(out["M"], mass(q)[ix]),
-        "g": relative(out["g"], pin.computeGeneralizedGravity(model, data, qp)[idx]),
+        "M": relative(out["M"], g.T @ m @ g),
+        "g": relative(out["g"], g.T @ pin.computeGeneralizedGravity(model, data, qp)),
+        "C": relative(np.asarray(out["C"], float).reshape(n, n),
+                      g.T @ pin.computeCoriolisMatrix(model, data, qp, v) @ g),
+        "tau": relative(out["tau"],
+                        g.T @ pin.rnea(model, data, qp, v, a) + friction_of(path, names, qd)),
     }
-    tau = pin.rnea(model, data, qp, qd, qdd)[idx] + friction_of(path, names, qd[idx])
-    e["tau"] = relative(out["tau"], tau)
-    c = np.asarray(out["C"], float).reshape(nv, nv)
-    mimic = any(j.find("mimic") is not None and j.get("type") != "fixed"
-                for j in ET.parse(path).getroot().findall("joint"))
-    if mimic:
-        h = 1e-6
-        mdot = ((mass(q + h * qd) - mass(q - h * qd)) / (2 * h))[ix]
-        bias = (pin.rnea(model, data, qp, qd, np.zeros(nv))
-                - pin.computeGeneralizedGravity(model, data, qp))[idx]
-        e["C qd"] = relative(c @ qd[idx], bias)
-        e["Mdot=C+CT"] = relative(c + c.T, mdot)
-    else:
-        e["C"] = relative(c, pin.computeCoriolisMatrix(model, data, qp, qd)[ix])
-    # A central difference of step 1e-6 is good to about 1e-9 of M's scale.
-    ok = all(v <= (diff_tol if k == "Mdot=C+CT" else tol) for k, v in e.items())
-    text = f"n={nv} " + " ".join(f"{k} {v:.0e}" for k, v in e.items())
-    return text, ok
+    mimic = model.nv - n
+    text = f"n={n}" + (f" ({mimic} mimic)" if mimic else "") + " " + " ".join(
+        f"{k} {v:.0e}" for k, v in e.items())
+    return text, all(v <= tol for v in e.values())
 
 
 if __name__ == "__main__":
