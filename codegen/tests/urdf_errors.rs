@@ -36,6 +36,9 @@ const CASES: &[(&str, &str)] = &[
     ("negative_mass.urdf", "negative_mass.urdf:7:7: link \"l1\": <mass value=\"-1.0\">: mass must be non-negative"),
     ("infinite_mass.urdf", "infinite_mass.urdf:7:7: link \"l1\": <mass value=\"inf\">: numbers must be finite, found \"inf\""),
     ("not_psd.urdf", "not_psd.urdf:8:7: link \"l1\": <inertia>: inertia tensor is not positive semidefinite"),
+    ("dup_origin.urdf", "dup_origin.urdf:9:5: joint \"elbow\": <origin>: only one <origin> is allowed in <joint> (the first is at line 8)"),
+    ("dup_axis.urdf", "dup_axis.urdf:10:5: joint \"elbow\": <axis>: only one <axis> is allowed in <joint> (the first is at line 8)"),
+    ("dup_mass.urdf", "dup_mass.urdf:8:7: link \"l1\": <mass>: only one <mass> is allowed in <inertial> (the first is at line 6)"),
     ("missing_izz.urdf", "missing_izz.urdf:8:7: link \"l1\": <inertia>: missing required attribute `izz`"),
 ];
 

@@ -154,6 +154,27 @@ fn origin(src: &Source, node: Node, element: &str) -> Res<()> {
     Ok(())
 }
 
+/// Refuses a second `<tag>` child of `node` for each of `tags`, at the second's position:
+/// the specification gives each one element, and which of two to read would be a guess.
+fn at_most_one(src: &Source, node: Node, element: &str, tags: &[&'static str]) -> Res<()> {
+    for &t in tags {
+        let mut found = children_named(node, t);
+        if let (Some(first), Some(second)) = (found.next(), found.next()) {
+            return Err(src.error(
+                second,
+                element,
+                &format!("<{t}>"),
+                format!(
+                    "only one <{t}> is allowed in <{}> (the first is at line {})",
+                    node.tag_name().name(),
+                    src.pos(first).0
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// A required non-empty `name` attribute.
 fn name_of(src: &Source, node: Node, what: &str) -> Res<String> {
     match node.attribute("name") {
@@ -166,16 +187,9 @@ fn scan_link<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<RawL
     let element = format!("link \"{name}\"");
     let mut mass = None;
     let mut inertia = None;
-    let mut inertials = children_named(node, "inertial");
-    if let Some(inertial) = inertials.next() {
-        if let Some(second) = inertials.next() {
-            return Err(src.error(
-                second,
-                &element,
-                "<inertial>",
-                "a link has at most one <inertial>",
-            ));
-        }
+    at_most_one(src, node, &element, &["inertial"])?;
+    if let Some(inertial) = child(node, "inertial") {
+        at_most_one(src, inertial, &element, &["origin", "mass", "inertia"])?;
         origin(src, inertial, &element)?;
         let m = child(inertial, "mass").ok_or_else(|| {
             src.error(
@@ -265,6 +279,15 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
     // specification says fixed joints do not use them, so they are not read (files that
     // turned a gripper's joints into fixed ones keep their <mimic>).
     let fixed = kind == RawKind::Fixed;
+    at_most_one(
+        src,
+        node,
+        &element,
+        &["origin", "parent", "child", "dynamics"],
+    )?;
+    if !fixed {
+        at_most_one(src, node, &element, &["axis", "limit", "mimic"])?;
+    }
     let mimic = match child(node, "mimic").filter(|_| !fixed) {
         Some(m) => {
             let joint = match m.attribute("joint") {
