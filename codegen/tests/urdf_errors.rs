@@ -39,6 +39,8 @@ const CASES: &[(&str, &str)] = &[
     ("dup_origin.urdf", "dup_origin.urdf:9:5: joint \"elbow\": <origin>: only one <origin> is allowed in <joint> (the first is at line 8)"),
     ("dup_axis.urdf", "dup_axis.urdf:10:5: joint \"elbow\": <axis>: only one <axis> is allowed in <joint> (the first is at line 8)"),
     ("dup_mass.urdf", "dup_mass.urdf:8:7: link \"l1\": <mass>: only one <mass> is allowed in <inertial> (the first is at line 6)"),
+    ("dyn_bad_number.urdf", "dyn_bad_number.urdf:8:7: joint \"elbow\": <dynamics damping=\"x\">: expected a number, found \"x\""),
+    ("dyn_negative.urdf", "dyn_negative.urdf:8:7: joint \"elbow\": <dynamics damping=\"-0.5\">: friction coefficients must be finite and non-negative"),
     ("missing_izz.urdf", "missing_izz.urdf:8:7: link \"l1\": <inertia>: missing required attribute `izz`"),
 ];
 

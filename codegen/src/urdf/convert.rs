@@ -247,7 +247,7 @@ pub(crate) fn to_tree(src: &Source, raw: &RawIndex, robot: &urdf_rs::Robot) -> R
         for (what, value) in [("damping", damping), ("friction", friction)] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(src.error(
-                    rj.node,
+                    rj.dynamics.unwrap_or(rj.node),
                     &element,
                     &format!("<dynamics {what}=\"{value}\">"),
                     "friction coefficients must be finite and non-negative",

@@ -37,6 +37,7 @@ pub(crate) struct RawJoint<'a, 'i> {
     pub(crate) child: Node<'a, 'i>,
     pub(crate) child_link: String,
     pub(crate) axis: Option<Node<'a, 'i>>,
+    pub(crate) dynamics: Option<Node<'a, 'i>>,
     pub(crate) mimic: Option<RawMimic<'a, 'i>>,
 }
 
@@ -327,6 +328,11 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
             ));
         }
     }
+    let dynamics = child(node, "dynamics");
+    if let Some(d) = dynamics {
+        scalar(src, d, &element, "damping", false)?;
+        scalar(src, d, &element, "friction", false)?;
+    }
     let limit = child(node, "limit").filter(|_| !fixed);
     match (kind, limit) {
         (RawKind::Revolute | RawKind::Prismatic, None) => {
@@ -366,6 +372,7 @@ fn scan_joint<'a, 'i>(src: &Source, node: Node<'a, 'i>, name: String) -> Res<Raw
         child: child_node,
         child_link,
         axis,
+        dynamics,
         mimic,
     })
 }
