@@ -131,6 +131,41 @@ fn a_description_without_coordinates_evaluates_and_bounds_cleanly() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("expected 6 values, got 0"));
 }
 
+/// Constants that overflow double precision (a mass of 1e300 at 1e200 m gives a moment of
+/// inertia of 1e700) are an error naming the entry, not a printed `inf`: `generate`
+/// refuses the same file over its base parameter.
+#[test]
+fn eval_refuses_results_that_overflow() {
+    let dir = std::env::temp_dir().join(format!("eldyn-cli-overflow-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("overflow.urdf");
+    std::fs::write(
+        &file,
+        r#"<robot name="o"><link name="base"/>
+  <link name="l1"><inertial><origin xyz="1e200 0 0"/><mass value="1e300"/>
+    <inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j" type="continuous"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/></joint>
+</robot>"#,
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    let out = eldyn(&["eval", path, "--q", "0.1", "--qd", "0.2"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!(
+            "{path}: M[0] is not finite (inf) at the given state"
+        )),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+    let out = eldyn(&["generate", path]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is not finite (inf)"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn list_names_every_bundled_robot() {
     let out = eldyn(&["list"]);

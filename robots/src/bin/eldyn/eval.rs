@@ -102,6 +102,21 @@ pub fn eval(args: &Args) -> Result<(), CliError> {
         )));
     };
     let n = r.names.len();
+    // An overflow (a mass of 1e300 at 1e200 m) gives ∞ or NaN from finite input; the
+    // generator refuses such a description, and eval does not print the numbers either.
+    for (what, v) in [("M", &r.m), ("C", &r.c), ("g", &r.g), ("tau", &r.tau)] {
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            let at = if v.len() == n * n && n > 1 {
+                format!("({}, {})", k / n, k % n)
+            } else {
+                k.to_string()
+            };
+            return Err(CliError(format!(
+                "{target}: {what}[{at}] is not finite ({}) at the given state: the description's numbers overflow double precision",
+                v[k]
+            )));
+        }
+    }
     let rows = |v: &[f64]| -> Vec<Vec<f64>> { v.chunks(n.max(1)).map(|c| c.to_vec()).collect() };
     if args.flag("json") {
         let out = json!({"robot": r.robot, "names": r.names, "M": rows(&r.m), "C": rows(&r.c), "g": r.g, "tau": r.tau});
