@@ -41,6 +41,7 @@ const CASES: &[(&str, &str)] = &[
     ("dup_mass.urdf", "dup_mass.urdf:8:7: link \"l1\": <mass>: only one <mass> is allowed in <inertial> (the first is at line 6)"),
     ("dyn_bad_number.urdf", "dyn_bad_number.urdf:8:7: joint \"elbow\": <dynamics damping=\"x\">: expected a number, found \"x\""),
     ("dyn_negative.urdf", "dyn_negative.urdf:8:7: joint \"elbow\": <dynamics damping=\"-0.5\">: friction coefficients must be finite and non-negative"),
+    ("version.urdf", "version.urdf:2:1: robot \"bad\": <robot version=\"2.0\">: unsupported URDF version \"2.0\" (the format has versions 1.0 and 1.1)"),
     ("missing_izz.urdf", "missing_izz.urdf:8:7: link \"l1\": <inertia>: missing required attribute `izz`"),
 ];
 

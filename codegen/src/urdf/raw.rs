@@ -389,6 +389,20 @@ pub(crate) fn scan<'a, 'i>(src: &Source<'a, 'i>) -> Res<RawIndex<'a, 'i>> {
         ));
     }
     let robot_name = name_of(src, robot, "robot")?;
+    if let Some(v) = robot.attribute("version") {
+        // The format's versions are `major.minor`: 1.0, and 1.1 with quaternion origins.
+        let parts: Option<(u32, u32)> = v
+            .split_once('.')
+            .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)));
+        if !matches!(parts, Some((1, 0 | 1))) {
+            return Err(src.error(
+                robot,
+                &format!("robot \"{robot_name}\""),
+                &tag_with_attr(robot, "version"),
+                format!("unsupported URDF version \"{v}\" (the format has versions 1.0 and 1.1)"),
+            ));
+        }
+    }
     let mut links = Vec::new();
     let mut joints = Vec::new();
     let mut link_lines: BTreeMap<String, u32> = BTreeMap::new();
