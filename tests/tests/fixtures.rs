@@ -44,6 +44,7 @@
 //! | hostile names (keywords, punctuation, non-ASCII) | `hostile names.urdf` (see `hostile_names.rs`) |
 //! | `LinearModel` of a tree with friction columns (`signum0` of q̇ in Y) / of a Lagrangian model / no unknown parameter (`LINEAR = None`) | `xarm7_friction.urdf` / `exotic.toml` / `no_parameters.toml` |
 //! | explicit form: non-symmetric M (`SYMMETRIC_MASS = false`), given C and g, friction formulas, derived parameters | `explicit_arm.toml` |
+//! | a base-parameter reduction that an SVD least-squares solve of the stacked regressor could not complete (twelve joints in three fingers) | `three_finger_hand.urdf` |
 //! | the textbook's regressor examples (Ex. 14.1, 14.3, 14.4, 14.6, Problem 16.4), checked entry by entry in `regressor.rs` | `ex14_*.toml`, `p16_4_cartesian.toml` |
 
 use eldyn_codegen::reference::{coriolis_vector, crba, gravity_vector, rnea};
@@ -371,7 +372,7 @@ fn trees() -> Vec<(&'static dyn DynModel, String, RigidBodyTree, Symbolic)> {
 #[test]
 fn tree_fixtures_equal_the_reference_rnea_and_crba_with_friction() {
     let trees = trees();
-    assert_eq!(trees.len(), 8, "URDF and DH fixtures");
+    assert_eq!(trees.len(), 9, "URDF and DH fixtures");
     for (h, file, tree, sym) in trees {
         let n = h.dof();
         let mut rng = Rng::new(43);

@@ -301,6 +301,9 @@ fn fixtures_satisfy_the_identities() {
     check_identities(&g::skew_tree::HANDLE.0, 15);
     // Mimic joints: Y of the free coordinates, with the mimic joints' friction folded in.
     check_identities(&g::mimic_gripper::HANDLE.0, 16);
+    // Twelve joints whose base-parameter reduction an SVD least-squares solve of the stacked
+    // regressor could not complete (a dependent column fit only to 2e-5).
+    check_identities(&g::three_finger_hand::HANDLE.0, 17);
 }
 
 /// Ex. 14.7: unknown {m2, I2, lc2} gives θ = [m2, m2 lc2, m2 lc2² + I2] (here in the

@@ -19,7 +19,7 @@
 //!    states and stacked; columns are taken in the standard order and kept when they are
 //!    not in the span of the columns kept before them (Gram–Schmidt with
 //!    re-orthogonalisation). A dropped column is a combination of kept ones, found by least
-//!    squares, so each base parameter is its kept standard parameter plus the dropped ones
+//!    squares through the triangular factor of that Gram–Schmidt basis, so each base parameter is its kept standard parameter plus the dropped ones
 //!    it absorbs, with numeric coefficients ([`BaseParameter`]). The order and the
 //!    tolerance make the result deterministic.
 //! 3. **Regressor.** The base regressor's columns are the kept standard columns, unchanged.
@@ -681,20 +681,24 @@ fn reduce(
             },
         ));
     }
-    let svd = wk.clone().svd(true, true);
-    let singular_max = svd.singular_values.iter().copied().fold(0.0, f64::max);
-    let singular_min = svd
-        .singular_values
-        .iter()
-        .copied()
-        .fold(f64::INFINITY, f64::min);
+    // The Gram–Schmidt basis Q factors the kept columns, W_k = Q R with R = Qᵀ W_k upper
+    // triangular (kept column c lies in the span of the first c + 1 basis vectors), so a
+    // dropped column u is W_k x with R x = Qᵀ u. Solving through this factor, whose diagonal
+    // is the kept residuals (all above the tolerance), is accurate to round-off; an SVD of
+    // the tall stacked W_k is not always (on a 30-coordinate hand, nalgebra's reconstructs
+    // W_k only to 5e-9).
+    let q = nalgebra::DMatrix::from_columns(&basis);
+    let r = (q.transpose() * &wk).upper_triangle();
+    let singular = r.singular_values();
+    let singular_max = singular.iter().copied().fold(0.0, f64::max);
+    let singular_min = singular.iter().copied().fold(f64::INFINITY, f64::min);
     for &j in &dropped {
         if norms[j] <= 1e-14 * scale.max(1e-300) {
             continue;
         }
-        let x = svd
-            .solve(&unit(j), 1e-13)
-            .map_err(|e| format!("base-parameter reduction failed: {e}"))?;
+        let x = r
+            .solve_upper_triangular(&(q.transpose() * unit(j)))
+            .ok_or_else(|| "base-parameter reduction failed: singular factor".to_string())?;
         let fit = (&wk * &x - unit(j)).norm();
         if fit > 1e3 * DEPENDENCE_TOLERANCE {
             return Err(format!(
