@@ -166,6 +166,43 @@ fn eval_refuses_results_that_overflow() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A revolute joint whose `<limit>` has zero width (lower = upper = 0, as the
+/// specification's defaults give) still has the three base parameters of a pendulum
+/// (I_yy, m x, m z): the reduction draws joint angles over a full turn, not over the
+/// limits, so Y θ = τ also holds away from the limits (here at q = 1).
+#[test]
+fn a_zero_width_limit_keeps_every_base_parameter() {
+    let dir = std::env::temp_dir().join(format!("eldyn-cli-zero-limit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("zero_limit.urdf");
+    std::fs::write(
+        &file,
+        r#"<robot name="z"><link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.1 0 0.2"/><mass value="2"/>
+    <inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 1 0"/><limit lower="0" upper="0" effort="1" velocity="1"/></joint>
+</robot>"#,
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    let state = ["--q", "1", "--qd", "0.5", "--qdd", "-0.3", "--json"];
+    let y = json(&eldyn(&[&["regressor", path][..], &state[..]].concat()));
+    let e = json(&eldyn(&[&["eval", path][..], &state[..]].concat()));
+    assert_eq!(
+        y["parameters"].as_array().unwrap().len(),
+        3,
+        "{}",
+        y["parameters"]
+    );
+    let (got, want) = (y["tau"][0].as_f64().unwrap(), e["tau"][0].as_f64().unwrap());
+    assert!(
+        (got - want).abs() <= 1e-12 * want.abs(),
+        "Y θ = {got}, τ = {want}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn list_names_every_bundled_robot() {
     let out = eldyn(&["list"]);

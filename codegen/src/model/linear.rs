@@ -577,17 +577,29 @@ impl SplitMix {
     }
 }
 
-/// A random assignment of every coordinate (over its limits, or a full turn), velocity
-/// and input (in [−1, 1]).
+/// A random assignment of every coordinate, velocity and input (in [−1, 1]). A joint angle
+/// of a tree is drawn over a full turn, whatever its limits: the dynamics of a tree is
+/// trigonometric in it, so a relation between columns that holds over the turn holds for
+/// every angle, and a narrow range would only blur the separation (a range of zero width,
+/// `<limit lower="0" upper="0">`, would make columns that differ elsewhere look equal).
+/// Other coordinates are drawn over their limits (a hand-written model may be undefined
+/// outside them), a range of zero width widened by 1 either side, or over [−π, π].
 pub(crate) fn random_assignment(model: &Model, rng: &mut SplitMix) -> Vec<f64> {
     let mut vars = model.graph.default_assignment();
+    let turn = (-std::f64::consts::PI, std::f64::consts::PI);
     for (i, v) in model.graph.vars().iter().enumerate() {
         vars[i] = match v.kind {
             VarKind::Parameter => vars[i],
-            VarKind::Coordinate(k) => match model.coordinates[k as usize].limits {
-                Some((lo, hi)) => rng.uniform(lo, hi),
-                None => rng.uniform(-std::f64::consts::PI, std::f64::consts::PI),
-            },
+            VarKind::Coordinate(k) => {
+                let c = &model.coordinates[k as usize];
+                let (lo, hi) = match c.limits {
+                    _ if model.tree.is_some() && c.kind == super::CoordinateKind::Revolute => turn,
+                    Some((lo, hi)) if hi > lo => (lo, hi),
+                    Some((lo, hi)) => (lo - 1.0, hi + 1.0),
+                    None => turn,
+                };
+                rng.uniform(lo, hi)
+            }
             VarKind::Velocity(_) | VarKind::Input => rng.uniform(-1.0, 1.0),
         };
     }
