@@ -166,39 +166,122 @@ fn eval_refuses_results_that_overflow() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A revolute joint whose `<limit>` has zero width (lower = upper = 0, as the
-/// specification's defaults give) still has the three base parameters of a pendulum
-/// (I_yy, m x, m z): the reduction draws joint angles over a full turn, not over the
-/// limits, so Y θ = τ also holds away from the limits (here at q = 1).
+/// Y θ of the base parameters against the interpreter's τ, and the number of base
+/// parameters, for a description at one state away from its limits.
+fn y_theta_against_tau(path: &str, state: &[&str]) -> usize {
+    let y = json(&eldyn(
+        &[&["regressor", path][..], state, &["--json"]].concat(),
+    ));
+    let e = json(&eldyn(&[&["eval", path][..], state, &["--json"]].concat()));
+    let (got, want) = (y["tau"].as_array().unwrap(), e["tau"].as_array().unwrap());
+    let scale = want
+        .iter()
+        .fold(0.0f64, |a, w| a.max(w.as_f64().unwrap().abs()));
+    for (g, w) in got.iter().zip(want) {
+        let (g, w) = (g.as_f64().unwrap(), w.as_f64().unwrap());
+        assert!(
+            (g - w).abs() <= 1e-12 * scale,
+            "{path}: Y θ = {got:?}, τ = {want:?}"
+        );
+    }
+    y["parameters"].as_array().unwrap().len()
+}
+
+/// Joint ranges that would blur the base-parameter reduction if its states were drawn
+/// over them. A revolute joint whose `<limit>` has zero width (lower = upper = 0, the
+/// specification's defaults) keeps the three base parameters of a pendulum (I_yy, m x,
+/// m z); a mobile base written as joints with limits of ±999999 (as published files write
+/// "unlimited") keeps the base parameters it has with limits of ±1. Y θ = τ holds away
+/// from the limits either way.
 #[test]
-fn a_zero_width_limit_keeps_every_base_parameter() {
-    let dir = std::env::temp_dir().join(format!("eldyn-cli-zero-limit-{}", std::process::id()));
+fn joint_ranges_do_not_blur_the_base_parameters() {
+    let dir = std::env::temp_dir().join(format!("eldyn-cli-ranges-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("zero_limit.urdf");
-    std::fs::write(
-        &file,
+    let write = |name: &str, text: &str| {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        file.to_str().unwrap().to_string()
+    };
+    let pendulum = write(
+        "zero_limit.urdf",
         r#"<robot name="z"><link name="base"/>
   <link name="l1"><inertial><origin xyz="0.1 0 0.2"/><mass value="2"/>
     <inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial></link>
   <joint name="j" type="revolute"><parent link="base"/><child link="l1"/>
     <axis xyz="0 1 0"/><limit lower="0" upper="0" effort="1" velocity="1"/></joint>
 </robot>"#,
-    )
-    .unwrap();
-    let path = file.to_str().unwrap();
-    let state = ["--q", "1", "--qd", "0.5", "--qdd", "-0.3", "--json"];
-    let y = json(&eldyn(&[&["regressor", path][..], &state[..]].concat()));
-    let e = json(&eldyn(&[&["eval", path][..], &state[..]].concat()));
-    assert_eq!(
-        y["parameters"].as_array().unwrap().len(),
-        3,
-        "{}",
-        y["parameters"]
     );
-    let (got, want) = (y["tau"][0].as_f64().unwrap(), e["tau"][0].as_f64().unwrap());
-    assert!(
-        (got - want).abs() <= 1e-12 * want.abs(),
-        "Y θ = {got}, τ = {want}"
+    let state = ["--q", "1", "--qd", "0.5", "--qdd", "-0.3"];
+    assert_eq!(y_theta_against_tau(&pendulum, &state), 3);
+
+    let link = |name: &str, xyz: &str, m: f64| {
+        format!(
+            r#"<link name="{name}"><inertial><origin xyz="{xyz}"/><mass value="{m}"/>
+    <inertia ixx="0.02" iyy="0.03" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
+        )
+    };
+    let joint =
+        |name: &str, ty: &str, parent: &str, child: &str, xyz: &str, axis: &str, limit: &str| {
+            format!(
+                r#"<joint name="{name}" type="{ty}"><parent link="{parent}"/><child link="{child}"/>
+    <origin xyz="{xyz}"/><axis xyz="{axis}"/><limit {limit} effort="1" velocity="1"/></joint>"#
+            )
+        };
+    let base = |wide: &str| {
+        [
+            r#"<robot name="mobile"><link name="base"/>"#.to_string(),
+            link("l1", "0.05 0.02 0.1", 3.0),
+            link("l2", "-0.08 0 0.2", 20.0),
+            link("l3", "-0.1 0 0.3", 10.0),
+            link("l4", "0.01 0 0.05", 2.0),
+            link("l5", "0.05 0 0.02", 1.0),
+            joint("turn", "revolute", "base", "l1", "0 0 0", "0 0 1", wide),
+            joint("drive", "prismatic", "l1", "l2", "0 0 0", "1 0 0", wide),
+            joint(
+                "lift",
+                "prismatic",
+                "l2",
+                "l3",
+                "-0.09 0 0.38",
+                "0 0 1",
+                r#"lower="0" upper="0.386""#,
+            )
+            .replace("</joint>", r#"<dynamics damping="100"/></joint>"#),
+            joint(
+                "pan",
+                "revolute",
+                "l3",
+                "l4",
+                "0.05 0 0.6",
+                "0 0 1",
+                r#"lower="-1.57" upper="1.57""#,
+            ),
+            joint(
+                "tilt",
+                "revolute",
+                "l4",
+                "l5",
+                "0.14 0 0.06",
+                "0 1 0",
+                r#"lower="-0.76" upper="1.45""#,
+            ),
+            "</robot>".to_string(),
+        ]
+        .join("\n")
+    };
+    let unlimited = write("unlimited.urdf", &base(r#"lower="-999999" upper="999999""#));
+    let limited = write("limited.urdf", &base(r#"lower="-1" upper="1""#));
+    let state = [
+        "--q",
+        "0.3,0.2,0.1,0.5,0.2",
+        "--qd",
+        "0.5,-0.4,0.3,0.2,0.1",
+        "--qdd",
+        "-0.3,0.2,0.1,0.3,-0.2",
+    ];
+    assert_eq!(
+        y_theta_against_tau(&unlimited, &state),
+        y_theta_against_tau(&limited, &state)
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -577,26 +577,36 @@ impl SplitMix {
     }
 }
 
-/// A random assignment of every coordinate, velocity and input (in [−1, 1]). A joint angle
-/// of a tree is drawn over a full turn, whatever its limits: the dynamics of a tree is
-/// trigonometric in it, so a relation between columns that holds over the turn holds for
-/// every angle, and a narrow range would only blur the separation (a range of zero width,
-/// `<limit lower="0" upper="0">`, would make columns that differ elsewhere look equal).
-/// Other coordinates are drawn over their limits (a hand-written model may be undefined
-/// outside them), a range of zero width widened by 1 either side, or over [−π, π].
+/// A random assignment of every coordinate, velocity and input (in [−1, 1]).
+///
+/// The dynamics of a tree is trigonometric in its joint angles and polynomial in its
+/// displacements, so a relation between columns that holds over any interval holds for
+/// every value, and the interval is chosen for a clear separation, not from the limits: a
+/// joint angle is drawn over a full turn (a range of zero width, `<limit lower="0"
+/// upper="0">`, would make columns that differ elsewhere look equal), a displacement over
+/// its limits within a window of 2 m nearest the origin (limits of ±999999, as published
+/// files write for "unlimited", would let q² terms swamp the others). Other coordinates are
+/// drawn over their limits (a hand-written model may be undefined outside them), a range of
+/// zero width widened by 1 either side, or over [−π, π].
 pub(crate) fn random_assignment(model: &Model, rng: &mut SplitMix) -> Vec<f64> {
+    use super::CoordinateKind;
     let mut vars = model.graph.default_assignment();
     let turn = (-std::f64::consts::PI, std::f64::consts::PI);
+    let tree = model.tree.is_some();
     for (i, v) in model.graph.vars().iter().enumerate() {
         vars[i] = match v.kind {
             VarKind::Parameter => vars[i],
             VarKind::Coordinate(k) => {
                 let c = &model.coordinates[k as usize];
-                let (lo, hi) = match c.limits {
-                    _ if model.tree.is_some() && c.kind == super::CoordinateKind::Revolute => turn,
-                    Some((lo, hi)) if hi > lo => (lo, hi),
-                    Some((lo, hi)) => (lo - 1.0, hi + 1.0),
-                    None => turn,
+                let (lo, hi) = match (c.kind, c.limits) {
+                    (CoordinateKind::Revolute, _) if tree => turn,
+                    (CoordinateKind::Prismatic, Some((lo, hi))) if tree && hi - lo > 2.0 => {
+                        let centre = 0.0f64.clamp(lo + 1.0, hi - 1.0);
+                        (centre - 1.0, centre + 1.0)
+                    }
+                    (_, Some((lo, hi))) if hi > lo => (lo, hi),
+                    (_, Some((lo, hi))) => (lo - 1.0, hi + 1.0),
+                    (_, None) => turn,
                 };
                 rng.uniform(lo, hi)
             }
