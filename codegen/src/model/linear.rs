@@ -19,9 +19,11 @@
 //!    states and stacked; columns are taken in the standard order and kept when they are
 //!    not in the span of the columns kept before them (Gram–Schmidt with
 //!    re-orthogonalisation). A dropped column is a combination of kept ones, found by least
-//!    squares through the triangular factor of that Gram–Schmidt basis, so each base parameter is its kept standard parameter plus the dropped ones
-//!    it absorbs, with numeric coefficients ([`BaseParameter`]). The order and the
-//!    tolerance make the result deterministic.
+//!    squares through the triangular factor of that Gram–Schmidt basis, so each base
+//!    parameter is its kept standard parameter plus the dropped ones it absorbs, with
+//!    numeric coefficients ([`BaseParameter`]). The order and the tolerance make the result
+//!    deterministic. The states draw a tree's joint angles over a full turn and its
+//!    displacements near the origin, not over their limits.
 //! 3. **Regressor.** The base regressor's columns are the kept standard columns, unchanged.
 
 use super::Model;
