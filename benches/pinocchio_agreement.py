@@ -25,7 +25,6 @@ bindings of Pinocchio (`pip install pin`) and a built `eldyn`
 (`cargo build --release`).
 """
 
-import argparse
 import json
 import re
 import subprocess
@@ -36,6 +35,10 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+
+sys.dont_write_bytecode = True  # the shared module is imported from benches/
+
+from agreement_cli import main  # noqa: E402
 
 
 def eldyn_eval(exe, path, q=None, qd=None, qdd=None):
@@ -166,14 +169,4 @@ def check(exe, path, tol):
 
 
 if __name__ == "__main__":
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--eldyn", default="target/release/eldyn")
-    p.add_argument("--tol", type=float, default=1e-9)
-    p.add_argument("files", nargs="+")
-    a = p.parse_args()
-    bad = 0
-    for f in a.files:
-        text, ok = check(a.eldyn, f, a.tol)
-        bad += not ok
-        print(f"{f}: {text}{'' if ok else '  <-- DISAGREES'}", flush=True)
-    sys.exit(1 if bad else 0)
+    main(__doc__, check)

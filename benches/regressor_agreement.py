@@ -13,12 +13,15 @@ skipped; a difference above --tol (default 1e-9) or a failure of one command and
 other makes the exit status 1. Needs a built `eldyn` (`cargo build --release`).
 """
 
-import argparse
 import json
 import random
 import re
 import subprocess
 import sys
+
+sys.dont_write_bytecode = True  # the shared module is imported from benches/
+
+from agreement_cli import main  # noqa: E402
 
 
 def run(exe, *args):
@@ -50,14 +53,4 @@ def check(exe, path, tol):
 
 
 if __name__ == "__main__":
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--eldyn", default="target/release/eldyn")
-    p.add_argument("--tol", type=float, default=1e-9)
-    p.add_argument("files", nargs="+")
-    a = p.parse_args()
-    bad = 0
-    for f in a.files:
-        text, ok = check(a.eldyn, f, a.tol)
-        bad += ok is False
-        print(f"{f}: {text}{'  <-- DISAGREES' if ok is False else ''}", flush=True)
-    sys.exit(1 if bad else 0)
+    main(__doc__, check)
