@@ -34,9 +34,16 @@ use crate::tree::RigidBodyTree;
 
 /// Parses URDF text. `file` is used only in error messages.
 pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError> {
-    let declared = prefixes::declare_unbound(text);
-    let text: &str = &declared.text;
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
+    // Parsed once; again only when a namespace prefix must be declared first.
+    let mut declared = prefixes::Declared::unchanged(text);
+    let doc = match roxmltree::Document::parse(text) {
+        Err(roxmltree::Error::UnknownNamespace(..)) => {
+            declared = prefixes::declare_unbound(text);
+            roxmltree::Document::parse(&declared.text)
+        }
+        first => first,
+    }
+    .map_err(|e| {
         let pos = e.pos();
         FrontendError::new(
             file,
@@ -46,6 +53,7 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
             format!("malformed XML: {e}"),
         )
     })?;
+    let text: &str = &declared.text;
     let src = source::Source::new(file, &doc, declared.shift);
     // urdf-rs (serde-xml-rs) recurses once per element level: refuse deep documents first.
     if let Some(at) = crate::limits::xml_too_deep(text, crate::limits::MAX_XML_DEPTH) {

@@ -36,14 +36,22 @@ impl Shift {
     }
 }
 
-/// The text with every undeclared prefix declared on the root element. The text is
-/// returned unchanged when it needs no declaration, or when declaring does not make it
-/// parse (its own error is then the one to report).
+impl<'t> Declared<'t> {
+    /// The file's text as it is.
+    pub(crate) fn unchanged(text: &'t str) -> Self {
+        Declared {
+            text: Cow::Borrowed(text),
+            shift: Shift::default(),
+        }
+    }
+}
+
+/// The text with every undeclared prefix declared on the root element, for a text that
+/// `roxmltree` refused over one. The text is returned unchanged when it needs no
+/// declaration, or when declaring does not make it parse (its own error is then the one
+/// to report).
 pub(crate) fn declare_unbound(text: &str) -> Declared<'_> {
-    let unchanged = Declared {
-        text: Cow::Borrowed(text),
-        shift: Shift::default(),
-    };
+    let unchanged = Declared::unchanged(text);
     let mut declarations = String::new();
     let mut declared: Vec<String> = Vec::new();
     let mut at = None;
