@@ -712,7 +712,7 @@ fn reduce(
     // the tall stacked W_k is not always (on a 30-coordinate hand, nalgebra's reconstructs
     // W_k only to 5e-9).
     let q = nalgebra::DMatrix::from_columns(&basis);
-    let r = (q.transpose() * &wk).upper_triangle();
+    let r = q.tr_mul(&wk).upper_triangle();
     let singular = r.singular_values();
     let singular_max = singular.iter().copied().fold(0.0, f64::max);
     let singular_min = singular.iter().copied().fold(f64::INFINITY, f64::min);
@@ -721,7 +721,7 @@ fn reduce(
             continue;
         }
         let x = r
-            .solve_upper_triangular(&(q.transpose() * unit(j)))
+            .solve_upper_triangular(&q.tr_mul(&unit(j)))
             .ok_or_else(|| "base-parameter reduction failed: singular factor".to_string())?;
         let fit = (&wk * &x - unit(j)).norm();
         if fit > 1e3 * DEPENDENCE_TOLERANCE {
