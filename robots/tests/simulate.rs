@@ -665,6 +665,38 @@ fn bad_input_exits_2_with_an_error_line() {
     let out = simulate(&["boom_crane", "--controller", "pd", "--q0", "0,0,0"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("simulation failed"), "{err}");
+    // A singular mass matrix at the start is not a divergence.
+    assert!(!err.contains("diverged"), "{err}");
+}
+
+#[test]
+fn a_loop_that_diverges_says_what_to_change() {
+    // kp = 1e9 on the unit pendulum: ω = 3.2e4 rad/s, beyond the stability limit of RK4
+    // (ω dt < 2.8) at dt = 0.01 s, within it at dt = 1e-5 s.
+    let stiff = [
+        "pendulum",
+        "--controller",
+        "pd",
+        "--kp",
+        "1e9",
+        "--kv",
+        "0",
+        "--q0",
+        "0.5",
+    ];
+    let out = simulate(&[&stiff[..], &["--dt", "0.01", "--t-end", "5"]].concat());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("is NaN or infinite"), "{err}");
+    assert!(
+        err.contains("the closed loop diverged: the fixed-step integrator at --dt 0.01 s"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+    // The advice holds: the same loop with a step inside the limit stays bounded.
+    let ok = summary(&[&stiff[..], &["--dt", "1e-5", "--t-end", "0.01"]].concat());
+    let max = numbers(&ok, "max_error");
+    assert!(max[0] <= 0.5 + 1e-9, "{max:?}");
 }
 
 #[test]

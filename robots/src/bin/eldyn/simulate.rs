@@ -1058,6 +1058,27 @@ fn recorder(
     Ok((rec, window))
 }
 
+/// Whether a run failed because its state or torque left the floating-point range after
+/// it started; at t = 0 a value that is not finite comes from the inputs themselves.
+fn diverged(e: &eldyn_runtime::SimulationError) -> bool {
+    use eldyn_runtime::{DynamicsError as D, SimulationError as S};
+    let dynamics = |d: &D| matches!(d, D::NonFiniteInput { .. } | D::NonFiniteOutput { .. });
+    match e {
+        S::Dynamics { t, error } => *t > 0.0 && dynamics(error),
+        S::Control { t, error } => {
+            *t > 0.0
+                && match error {
+                    ControlError::NonFiniteInput { .. } | ControlError::NonFiniteOutput { .. } => {
+                        true
+                    }
+                    ControlError::Dynamics(d) => dynamics(d),
+                    _ => false,
+                }
+        }
+        S::InvalidConfig { .. } => false,
+    }
+}
+
 /// The end of a run: a failed run removes the plot placeholder [`recorder`] created and
 /// reports the error (and whether the CSV holds the samples up to then); a failed CSV
 /// write is an error naming the file.
@@ -1074,7 +1095,17 @@ fn finish<T>(
             (Some(p), Ok(())) => format!(" ({} holds the samples up to then)", p.display()),
             _ => String::new(),
         };
-        return Err(CliError(format!("simulation failed: {e}{kept}")));
+        let hint = if diverged(&e) {
+            format!(
+                "; the closed loop diverged: the fixed-step integrator at --dt {} s may be too \
+                 coarse for the gains and the smallest inertias of the model, or the gains \
+                 unstable (a smaller --dt or smaller gains keeps such a loop bounded)",
+                short(c.dt)
+            )
+        } else {
+            String::new()
+        };
+        return Err(CliError(format!("simulation failed: {e}{hint}{kept}")));
     }
     written.map_err(|e| {
         CliError(format!(
