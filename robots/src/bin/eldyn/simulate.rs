@@ -1058,24 +1058,34 @@ fn recorder(
     Ok((rec, window))
 }
 
-/// Whether a run failed because its state or torque left the floating-point range after
-/// it started; at t = 0 a value that is not finite comes from the inputs themselves.
-fn diverged(e: &eldyn_runtime::SimulationError) -> bool {
+/// How a run failed after it started, when the failure says the state may have grown
+/// without bound: a value that is not finite (at t = 0 it comes from the inputs
+/// themselves), or an M(q) that was positive definite at the start and is not any more
+/// (rounding at a state grown large, or a configuration where the model is singular).
+enum Failure {
+    /// A state, torque or output that is not finite.
+    NotFinite,
+    /// M(q) not positive definite, or singular.
+    Mass,
+}
+
+fn failure(e: &eldyn_runtime::SimulationError) -> Option<Failure> {
     use eldyn_runtime::{DynamicsError as D, SimulationError as S};
-    let dynamics = |d: &D| matches!(d, D::NonFiniteInput { .. } | D::NonFiniteOutput { .. });
+    let dynamics = |d: &D| match d {
+        D::NonFiniteInput { .. } | D::NonFiniteOutput { .. } => Some(Failure::NotFinite),
+        D::NotPositiveDefinite { .. } | D::Singular { .. } => Some(Failure::Mass),
+        _ => None,
+    };
     match e {
-        S::Dynamics { t, error } => *t > 0.0 && dynamics(error),
-        S::Control { t, error } => {
-            *t > 0.0
-                && match error {
-                    ControlError::NonFiniteInput { .. } | ControlError::NonFiniteOutput { .. } => {
-                        true
-                    }
-                    ControlError::Dynamics(d) => dynamics(d),
-                    _ => false,
-                }
-        }
-        S::InvalidConfig { .. } => false,
+        S::Dynamics { t, error } if *t > 0.0 => dynamics(error),
+        S::Control { t, error } if *t > 0.0 => match error {
+            ControlError::NonFiniteInput { .. } | ControlError::NonFiniteOutput { .. } => {
+                Some(Failure::NotFinite)
+            }
+            ControlError::Dynamics(d) => dynamics(d),
+            _ => None,
+        },
+        _ => None,
     }
 }
 
@@ -1095,15 +1105,20 @@ fn finish<T>(
             (Some(p), Ok(())) => format!(" ({} holds the samples up to then)", p.display()),
             _ => String::new(),
         };
-        let hint = if diverged(&e) {
-            format!(
-                "; the closed loop diverged: the fixed-step integrator at --dt {} s may be too \
-                 coarse for the gains and the smallest inertias of the model, or the gains \
-                 unstable (a smaller --dt or smaller gains keeps such a loop bounded)",
-                short(c.dt)
-            )
-        } else {
-            String::new()
+        let advice = format!(
+            "the fixed-step integrator at --dt {} s may be too coarse for the gains and the \
+             smallest inertias of the model, or the gains unstable (a smaller --dt or smaller \
+             gains keeps such a loop bounded)",
+            short(c.dt)
+        );
+        let hint = match failure(&e) {
+            Some(Failure::NotFinite) => format!("; the closed loop diverged: {advice}"),
+            Some(Failure::Mass) => format!(
+                "; M(q) was positive definite at the start, so the run reached a configuration \
+                 where the model is singular or, more likely, diverged until M lost its \
+                 precision: {advice}"
+            ),
+            None => String::new(),
         };
         return Err(CliError(format!("simulation failed: {e}{hint}{kept}")));
     }
@@ -1201,4 +1216,36 @@ fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
         theta_hat: None,
         arc: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{failure, Failure};
+    use eldyn_runtime::{ControlError, DynamicsError, SimulationError};
+
+    #[test]
+    fn failures_after_the_start_are_told_apart_from_bad_inputs() {
+        let pd = DynamicsError::NotPositiveDefinite {
+            index: 2,
+            pivot: 0.0,
+        };
+        let out = ControlError::NonFiniteOutput { what: "torque" };
+        let kind = |e: SimulationError| match failure(&e) {
+            Some(Failure::NotFinite) => "not finite",
+            Some(Failure::Mass) => "mass",
+            None => "none",
+        };
+        let plant = |t, error| SimulationError::Dynamics { t, error };
+        let law = |t, error| SimulationError::Control { t, error };
+        assert_eq!(kind(plant(0.5, pd)), "mass");
+        assert_eq!(kind(plant(0.0, pd)), "none");
+        assert_eq!(kind(law(0.5, out)), "not finite");
+        assert_eq!(kind(law(0.0, out)), "none");
+        assert_eq!(kind(law(0.5, ControlError::Dynamics(pd))), "mass");
+        let input = DynamicsError::NonFiniteInput { what: "q" };
+        assert_eq!(kind(plant(0.5, input)), "not finite");
+        let gain = ControlError::InvalidGain { what: "kv" };
+        assert_eq!(kind(law(0.5, gain)), "none");
+        assert_eq!(kind(SimulationError::InvalidConfig { what: "dt" }), "none");
+    }
 }
