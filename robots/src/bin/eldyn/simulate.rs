@@ -1107,8 +1107,8 @@ fn finish<T>(
         };
         let advice = format!(
             "the fixed-step integrator at --dt {} s may be too coarse for the gains and the \
-             smallest inertias of the model, or the gains unstable (a smaller --dt or smaller \
-             gains keeps such a loop bounded)",
+             smallest inertias of the model, or the gains unstable (a smaller --dt, or \
+             smaller gains, may keep the loop bounded)",
             short(c.dt)
         );
         let hint = match failure(&e) {
