@@ -8,6 +8,20 @@
 //! reference tests run both. Likewise g: the Newton–Euler pass at rest on the Panda (160
 //! operations against 209 for the gradient of U), the gradient on the UR5 and the PUMA 560.
 
+/// The models bundled in robots/descriptions (the modules of other descriptions dropped in
+/// beside them are listed too, but may be of any size).
+const BUNDLED: [&str; 9] = [
+    "boom_crane",
+    "citedi",
+    "gripper_arm",
+    "panda",
+    "pelican",
+    "pelican_urdf",
+    "pendulum",
+    "puma560",
+    "ur5",
+];
+
 /// (function, operations) of the Panda, the UR5 and the PUMA 560.
 const PINNED: [(&str, &[(&str, usize)]); 3] = [
     (
@@ -121,6 +135,12 @@ fn the_coriolis_matrix_costs_at_most_2_1_inverse_dynamics_and_inverse_dynamics_l
 
 #[test]
 fn every_module_lists_the_functions_it_defines() {
+    for name in BUNDLED {
+        assert!(
+            eldyn_robots::MODULE_NAMES.contains(&name),
+            "{name} is bundled"
+        );
+    }
     for (i, module) in eldyn_robots::MODULE_NAMES.iter().enumerate() {
         let ops = eldyn_robots::OPERATIONS[i];
         let names: Vec<&str> = ops.iter().map(|(f, _)| *f).collect();
@@ -139,7 +159,11 @@ fn every_module_lists_the_functions_it_defines() {
             || eldyn_robots::SOURCES[i].ends_with(".dh.toml");
         assert_eq!(names.contains(&"inverse_dynamics"), tree, "{module}");
         assert_eq!(names.contains(&"christoffel"), !tree, "{module}");
-        assert!(ops.iter().all(|(_, k)| *k < 5000), "{module}: {ops:?}");
+        // The bundled models are small; a description dropped into robots/descriptions may
+        // be a humanoid of thousands of operations per function, which is not an error.
+        if BUNDLED.contains(module) {
+            assert!(ops.iter().all(|(_, k)| *k < 5000), "{module}: {ops:?}");
+        }
     }
 }
 
