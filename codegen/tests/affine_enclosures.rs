@@ -130,12 +130,15 @@ fn trigonometric_forms_contain_the_values_and_are_narrow_over_full_periods() {
         let coords: Vec<usize> = model.q.iter().map(|v| v.index()).collect();
         for (what, outputs) in [("M", &model.mass), ("g", &dynamics.gravity)] {
             let Some(mut forms) = TrigForms::new(g, outputs, &coords, &vars, 50_000_000) else {
-                // Prismatic coordinates (the boom crane's rope) are not trigonometric.
+                // Prismatic coordinates (the boom crane's rope) are not trigonometric, and a
+                // tree of more coordinates than the forms take (a humanoid dropped into the
+                // descriptions) is bounded without them.
                 assert!(
                     model
                         .coordinates
                         .iter()
-                        .any(|c| c.limits.is_some() && c.kind != CoordinateKind::Revolute),
+                        .any(|c| c.limits.is_some() && c.kind != CoordinateKind::Revolute)
+                        || model.dof() > eldyn_codegen::bounds::fourier::MAX_DIMS,
                     "{name}: {what} should have trigonometric forms"
                 );
                 continue;

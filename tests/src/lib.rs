@@ -168,6 +168,48 @@ impl Symbolic {
 }
 
 /// `|a − b| ≤ tol · max(1, |a|, |b|)`: relative for large values, absolute near zero.
+/// The models shipped in `robots/descriptions`. Tests that name modules one by one cover
+/// these; a description dropped in beside them is a module too (in
+/// `eldyn_robots::MODULE_NAMES`), covered by the tests that iterate over every module.
+pub const BUNDLED: [&str; 9] = [
+    "boom_crane",
+    "citedi",
+    "gripper_arm",
+    "panda",
+    "pelican",
+    "pelican_urdf",
+    "pendulum",
+    "puma560",
+    "ur5",
+];
+
+/// Asserts that a test's list of modules is the shipped set, and that every shipped model
+/// is a module.
+pub fn assert_lists_the_bundled_models(listed: &[&str]) {
+    let mut listed = listed.to_vec();
+    listed.sort_unstable();
+    assert_eq!(listed, BUNDLED, "list every bundled model");
+    for name in BUNDLED {
+        assert!(
+            eldyn_robots::MODULE_NAMES.contains(&name),
+            "{name} is bundled"
+        );
+    }
+}
+
+/// Whether any joint origin of `tree` has a rotation entry within 1e-10 of 0 or ±1 without
+/// being exactly that: the generated code snaps such entries (a right angle written with a
+/// dozen digits), the numeric reference reads them as written.
+pub fn has_snapped_rotations(tree: &eldyn_codegen::tree::RigidBodyTree) -> bool {
+    tree.bodies.iter().any(|b| {
+        b.joint.origin.rotation.iter().flatten().any(|&x| {
+            [0.0f64, 1.0, -1.0]
+                .iter()
+                .any(|&e| x != e && (x - e).abs() <= 1e-10)
+        })
+    })
+}
+
 pub fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * 1f64.max(a.abs()).max(b.abs())
 }

@@ -18,10 +18,12 @@ fn has_bounds<M: Model<N>, const N: usize>(_: M) -> (bool, bool) {
 /// for the explicit-form `citedi` (M̄ = K⁻¹M), which has none.
 #[test]
 fn every_bundled_model_has_bounds() {
-    assert_eq!(eldyn_robots::MODULE_NAMES.len(), 9);
-    for name in eldyn_robots::MODULE_NAMES {
+    // Descriptions dropped in beside the bundled ones get bounds only from a file of their
+    // own (or at build time when small), so the bundled set is what is checked here.
+    eldyn_tests::assert_lists_the_bundled_models(&eldyn_tests::BUNDLED);
+    for name in eldyn_tests::BUNDLED {
         let (has, symmetric) =
-            eldyn_robots::with_model!(*name, has_bounds()).expect("a bundled module");
+            eldyn_robots::with_model!(name, has_bounds()).expect("a bundled module");
         assert_eq!(
             has, symmetric,
             "{name}: BOUNDS {has}, symmetric M {symmetric}"

@@ -71,17 +71,33 @@ fn generated_code_equals_the_interpreter() {
             let want_g = sym.eval(&d.gravity, &q, &qd, &qd, &qdd);
             let want_tau = sym.eval(&d.tau, &q, &qd, &qd, &qdd);
             let energies = sym.eval(&[d.kinetic, sym.model.potential], &q, &qd, &qd, &qdd);
-            for (a, b) in m
-                .iter()
-                .zip(&want_m)
-                .chain(c.iter().zip(&want_c))
-                .chain(g.iter().zip(&want_g))
-            {
-                assert!(close(*a, *b, 1e-13), "{}: {a} vs {b}", h.name());
+            // Each entry to 1e-13 of the largest entry of its matrix (or 1): a heavy arm's
+            // entries are sums of terms far larger than some of them (KUKA's KR 210 L150: an
+            // entry of 4.4 differs by 4.5e-13 where its M reaches 10²).
+            for (what, got, want) in [("M", &m, &want_m), ("C", &c, &want_c), ("g", &g, &want_g)] {
+                let scale = want.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+                for (a, b) in got.iter().zip(want.iter()) {
+                    assert!(
+                        (a - b).abs() <= 1e-13 * scale,
+                        "{}: {what} {a} vs {b} (largest entry {scale})",
+                        h.name()
+                    );
+                }
             }
-            for (i, c) in sym.model.coordinates.iter().enumerate() {
-                let f = c.viscous * qd[i] + c.coulomb * qd[i].signum();
-                assert!(close(tau[i], want_tau[i] + f, 1e-13), "{}: tau", h.name());
+            let want_tau: Vec<f64> = sym
+                .model
+                .coordinates
+                .iter()
+                .enumerate()
+                .map(|(i, c)| want_tau[i] + c.viscous * qd[i] + c.coulomb * qd[i].signum())
+                .collect();
+            let scale = want_tau.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+            for (a, b) in tau.iter().zip(&want_tau) {
+                assert!(
+                    (a - b).abs() <= 1e-13 * scale,
+                    "{}: tau {a} vs {b}",
+                    h.name()
+                );
             }
             assert!(close(
                 h.kinetic_energy(&q, &qd).unwrap(),

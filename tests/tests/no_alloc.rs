@@ -88,7 +88,7 @@ fn regressor_and_parametric_functions_do_not_allocate() {
     macro_rules! each {
         ($($m:ident),*) => {
             let listed = [$(stringify!($m)),*];
-            assert_eq!(listed.len(), eldyn_robots::MODULE_NAMES.len(), "list every bundled model");
+            eldyn_tests::assert_lists_the_bundled_models(&listed);
             $(
                 let count = exercise_linear(eldyn_robots::$m::HANDLE.0);
                 assert_eq!(count, 0, "{} allocated {count} times", stringify!($m));

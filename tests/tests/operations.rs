@@ -8,19 +8,7 @@
 //! reference tests run both. Likewise g: the Newton–Euler pass at rest on the Panda (160
 //! operations against 209 for the gradient of U), the gradient on the UR5 and the PUMA 560.
 
-/// The models bundled in robots/descriptions (the modules of other descriptions dropped in
-/// beside them are listed too, but may be of any size).
-const BUNDLED: [&str; 9] = [
-    "boom_crane",
-    "citedi",
-    "gripper_arm",
-    "panda",
-    "pelican",
-    "pelican_urdf",
-    "pendulum",
-    "puma560",
-    "ur5",
-];
+use eldyn_tests::BUNDLED;
 
 /// (function, operations) of the Panda, the UR5 and the PUMA 560.
 const PINNED: [(&str, &[(&str, usize)]); 3] = [
@@ -135,12 +123,7 @@ fn the_coriolis_matrix_costs_at_most_2_1_inverse_dynamics_and_inverse_dynamics_l
 
 #[test]
 fn every_module_lists_the_functions_it_defines() {
-    for name in BUNDLED {
-        assert!(
-            eldyn_robots::MODULE_NAMES.contains(&name),
-            "{name} is bundled"
-        );
-    }
+    eldyn_tests::assert_lists_the_bundled_models(&BUNDLED);
     for (i, module) in eldyn_robots::MODULE_NAMES.iter().enumerate() {
         let ops = eldyn_robots::OPERATIONS[i];
         let names: Vec<&str> = ops.iter().map(|(f, _)| *f).collect();

@@ -4,7 +4,7 @@
 use eldyn_codegen::reference::{coriolis_matrix_fd, coriolis_vector, crba, gravity_vector, rnea};
 use eldyn_codegen::tree::{load_description, RigidBodyTree};
 use eldyn_runtime::DynModel;
-use eldyn_tests::{tree_friction, Rng, Symbolic};
+use eldyn_tests::{has_snapped_rotations, tree_friction, Rng, Symbolic};
 
 const STATES: usize = 200;
 
@@ -38,6 +38,15 @@ fn assert_close(what: &str, robot: &str, got: &[f64], want: &[f64], tol: f64) {
 fn generated_dynamics_equal_the_reference_rnea_and_crba() {
     for (h, tree, sym) in trees() {
         let n = h.dof();
+        // The generated code snaps origin rotations within 1e-10 of a right angle, the
+        // reference reads them as written: a published arm whose right angles have 11
+        // digits (MATLAB's iiwa 7) differs by up to 2e-10 of the largest entry, so such
+        // trees get 1e-9, as in codegen/tests/random_trees.rs.
+        let tol = if has_snapped_rotations(&tree) {
+            1e-9
+        } else {
+            1e-10
+        };
         let mut rng = Rng::new(77);
         for _ in 0..STATES {
             let (q, qd) = sym.random_state(&mut rng);
@@ -46,7 +55,7 @@ fn generated_dynamics_equal_the_reference_rnea_and_crba() {
             h.mass_matrix(&q, &mut m).unwrap();
             let m_ref = crba(&tree, &q).unwrap();
             let m_ref: Vec<f64> = (0..n * n).map(|k| m_ref[(k / n, k % n)]).collect();
-            assert_close("M", h.name(), &m, &m_ref, 1e-10);
+            assert_close("M", h.name(), &m, &m_ref, tol);
 
             let mut c = vec![0.0; n * n];
             h.coriolis(&q, &qd, &mut c).unwrap();
@@ -58,18 +67,12 @@ fn generated_dynamics_equal_the_reference_rnea_and_crba() {
                 h.name(),
                 &cqd,
                 &coriolis_vector(&tree, &q, &qd).unwrap(),
-                1e-10,
+                tol,
             );
 
             let mut g = vec![0.0; n];
             h.gravity(&q, &mut g).unwrap();
-            assert_close(
-                "g",
-                h.name(),
-                &g,
-                &gravity_vector(&tree, &q).unwrap(),
-                1e-10,
-            );
+            assert_close("g", h.name(), &g, &gravity_vector(&tree, &q).unwrap(), tol);
 
             let mut tau = vec![0.0; n];
             h.inverse_dynamics(&q, &qd, &qdd, &mut tau).unwrap();
@@ -79,7 +82,7 @@ fn generated_dynamics_equal_the_reference_rnea_and_crba() {
             for (w, f) in want.iter_mut().zip(tree_friction(&tree, &qd)) {
                 *w += f;
             }
-            assert_close("τ", h.name(), &tau, &want, 1e-10);
+            assert_close("τ", h.name(), &tau, &want, tol);
         }
     }
 }

@@ -272,11 +272,7 @@ bundled!(
 
 #[test]
 fn the_list_covers_every_bundled_model() {
-    let mut listed: Vec<&str> = BUNDLED.to_vec();
-    let mut bundled: Vec<&str> = eldyn_robots::MODULE_NAMES.to_vec();
-    listed.sort();
-    bundled.sort();
-    assert_eq!(listed, bundled);
+    eldyn_tests::assert_lists_the_bundled_models(BUNDLED);
 }
 
 #[test]
@@ -428,10 +424,16 @@ fn standard_singular_values(sym: &Symbolic) -> Vec<f64> {
             }
         }
     }
+    // A column of round-off (KUKA's KR 16 has the first moment of its second link along
+    // that joint's axis, which moves nothing: its column is 6e-15 against 166) is a zero
+    // column, not a unit one of noise.
+    let largest = w.column_iter().map(|c| c.norm()).fold(0.0, f64::max);
     for mut c in w.column_iter_mut() {
         let norm = c.norm();
-        if norm > 0.0 {
+        if norm > 1e-12 * largest {
             c /= norm;
+        } else {
+            c.fill(0.0);
         }
     }
     let mut sv: Vec<f64> = w.singular_values().iter().copied().collect();
