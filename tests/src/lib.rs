@@ -167,7 +167,6 @@ impl Symbolic {
     }
 }
 
-/// `|a − b| ≤ tol · max(1, |a|, |b|)`: relative for large values, absolute near zero.
 /// The models shipped in `robots/descriptions`. Tests that name modules one by one cover
 /// these; a description dropped in beside them is a module too (in
 /// `eldyn_robots::MODULE_NAMES`), covered by the tests that iterate over every module.
@@ -210,6 +209,7 @@ pub fn has_snapped_rotations(tree: &eldyn_codegen::tree::RigidBodyTree) -> bool 
     })
 }
 
+/// `|a − b| ≤ tol · max(1, |a|, |b|)`: relative for large values, absolute near zero.
 pub fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * 1f64.max(a.abs()).max(b.abs())
 }

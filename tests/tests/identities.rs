@@ -72,8 +72,8 @@ fn generated_code_equals_the_interpreter() {
             let want_tau = sym.eval(&d.tau, &q, &qd, &qd, &qdd);
             let energies = sym.eval(&[d.kinetic, sym.model.potential], &q, &qd, &qd, &qdd);
             // Each entry to 1e-13 of the largest entry of its matrix (or 1): a heavy arm's
-            // entries are sums of terms far larger than some of them (KUKA's KR 210 L150: an
-            // entry of 4.4 differs by 4.5e-13 where its M reaches 10²).
+            // small entries are sums of far larger terms (KUKA's KR 210 L150, whose M, C and
+            // g reach 10³: an entry of 4.4 differed by 4.5e-13).
             for (what, got, want) in [("M", &m, &want_m), ("C", &c, &want_c), ("g", &g, &want_g)] {
                 let scale = want.iter().fold(1.0f64, |s, x| s.max(x.abs()));
                 for (a, b) in got.iter().zip(want.iter()) {
