@@ -209,6 +209,20 @@ pub fn has_snapped_rotations(tree: &eldyn_codegen::tree::RigidBodyTree) -> bool 
     })
 }
 
+/// Asserts `|got_i − want_i| ≤ tol · max(1, max_j |want_j|)` for every entry: relative to
+/// the largest entry, so that a small entry that is a sum of far larger terms is held to
+/// the precision of those terms.
+pub fn assert_within_largest(what: &str, robot: &str, got: &[f64], want: &[f64], tol: f64) {
+    assert_eq!(got.len(), want.len());
+    let scale = want.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+    for (i, (a, b)) in got.iter().zip(want).enumerate() {
+        assert!(
+            (a - b).abs() <= tol * scale,
+            "{robot}: {what}[{i}] = {a}, reference {b} (scale {scale})"
+        );
+    }
+}
+
 /// `|a − b| ≤ tol · max(1, |a|, |b|)`: relative for large values, absolute near zero.
 pub fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * 1f64.max(a.abs()).max(b.abs())

@@ -2,7 +2,7 @@
 //! object-safe handles, and agreement of the generated code with the graph interpreter.
 
 use eldyn_runtime::DynModel;
-use eldyn_tests::{close, Rng, Symbolic};
+use eldyn_tests::{assert_within_largest, close, Rng, Symbolic};
 
 const STATES: usize = 300;
 
@@ -74,16 +74,6 @@ fn generated_code_equals_the_interpreter() {
             // Each entry to 1e-13 of the largest entry of its matrix (or 1): a heavy arm's
             // small entries are sums of far larger terms (KUKA's KR 210 L150, whose M, C and
             // g reach 10³: an entry of 4.4 differed by 4.5e-13).
-            for (what, got, want) in [("M", &m, &want_m), ("C", &c, &want_c), ("g", &g, &want_g)] {
-                let scale = want.iter().fold(1.0f64, |s, x| s.max(x.abs()));
-                for (a, b) in got.iter().zip(want.iter()) {
-                    assert!(
-                        (a - b).abs() <= 1e-13 * scale,
-                        "{}: {what} {a} vs {b} (largest entry {scale})",
-                        h.name()
-                    );
-                }
-            }
             let want_tau: Vec<f64> = sym
                 .model
                 .coordinates
@@ -91,13 +81,13 @@ fn generated_code_equals_the_interpreter() {
                 .enumerate()
                 .map(|(i, c)| want_tau[i] + c.viscous * qd[i] + c.coulomb * qd[i].signum())
                 .collect();
-            let scale = want_tau.iter().fold(1.0f64, |s, x| s.max(x.abs()));
-            for (a, b) in tau.iter().zip(&want_tau) {
-                assert!(
-                    (a - b).abs() <= 1e-13 * scale,
-                    "{}: tau {a} vs {b}",
-                    h.name()
-                );
+            for (what, got, want) in [
+                ("M", &m, &want_m),
+                ("C", &c, &want_c),
+                ("g", &g, &want_g),
+                ("τ", &tau, &want_tau),
+            ] {
+                assert_within_largest(what, h.name(), got, want, 1e-13);
             }
             assert!(close(
                 h.kinetic_energy(&q, &qd).unwrap(),

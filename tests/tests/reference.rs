@@ -4,7 +4,7 @@
 use eldyn_codegen::reference::{coriolis_matrix_fd, coriolis_vector, crba, gravity_vector, rnea};
 use eldyn_codegen::tree::{load_description, RigidBodyTree};
 use eldyn_runtime::DynModel;
-use eldyn_tests::{has_snapped_rotations, tree_friction, Rng, Symbolic};
+use eldyn_tests::{assert_within_largest, has_snapped_rotations, tree_friction, Rng, Symbolic};
 
 const STATES: usize = 200;
 
@@ -21,17 +21,6 @@ fn trees() -> Vec<(&'static dyn DynModel, RigidBodyTree, Symbolic)> {
     }
     assert!(out.len() >= 5, "bundled trees: {}", out.len());
     out
-}
-
-fn assert_close(what: &str, robot: &str, got: &[f64], want: &[f64], tol: f64) {
-    assert_eq!(got.len(), want.len());
-    let scale = want.iter().fold(1.0f64, |a, x| a.max(x.abs()));
-    for (i, (a, b)) in got.iter().zip(want).enumerate() {
-        assert!(
-            (a - b).abs() <= tol * scale,
-            "{robot}: {what}[{i}] = {a}, reference {b} (scale {scale})"
-        );
-    }
 }
 
 #[test]
@@ -55,14 +44,14 @@ fn generated_dynamics_equal_the_reference_rnea_and_crba() {
             h.mass_matrix(&q, &mut m).unwrap();
             let m_ref = crba(&tree, &q).unwrap();
             let m_ref: Vec<f64> = (0..n * n).map(|k| m_ref[(k / n, k % n)]).collect();
-            assert_close("M", h.name(), &m, &m_ref, tol);
+            assert_within_largest("M", h.name(), &m, &m_ref, tol);
 
             let mut c = vec![0.0; n * n];
             h.coriolis(&q, &qd, &mut c).unwrap();
             let cqd: Vec<f64> = (0..n)
                 .map(|i| (0..n).map(|j| c[i * n + j] * qd[j]).sum())
                 .collect();
-            assert_close(
+            assert_within_largest(
                 "C q̇",
                 h.name(),
                 &cqd,
@@ -72,7 +61,7 @@ fn generated_dynamics_equal_the_reference_rnea_and_crba() {
 
             let mut g = vec![0.0; n];
             h.gravity(&q, &mut g).unwrap();
-            assert_close("g", h.name(), &g, &gravity_vector(&tree, &q).unwrap(), tol);
+            assert_within_largest("g", h.name(), &g, &gravity_vector(&tree, &q).unwrap(), tol);
 
             let mut tau = vec![0.0; n];
             h.inverse_dynamics(&q, &qd, &qdd, &mut tau).unwrap();
@@ -82,7 +71,7 @@ fn generated_dynamics_equal_the_reference_rnea_and_crba() {
             for (w, f) in want.iter_mut().zip(tree_friction(&tree, &qd)) {
                 *w += f;
             }
-            assert_close("τ", h.name(), &tau, &want, tol);
+            assert_within_largest("τ", h.name(), &tau, &want, tol);
         }
     }
 }
@@ -98,7 +87,7 @@ fn generated_christoffel_coriolis_equals_finite_differences_of_the_reference_mas
             h.coriolis(&q, &qd, &mut c).unwrap();
             let fd = coriolis_matrix_fd(&tree, &q, &qd, 1e-5).unwrap();
             let fd: Vec<f64> = (0..n * n).map(|k| fd[(k / n, k % n)]).collect();
-            assert_close("C", h.name(), &c, &fd, 1e-7);
+            assert_within_largest("C", h.name(), &c, &fd, 1e-7);
         }
     }
 }
@@ -143,11 +132,11 @@ fn pelican_urdf_and_pelican_toml_give_the_same_model() {
             (m, c, g, tau, ke, pe)
         };
         let (a, b) = (eval(toml), eval(urdf));
-        assert_close("M", "pelican", &b.0, &a.0, 1e-12);
-        assert_close("C", "pelican", &b.1, &a.1, 1e-12);
-        assert_close("g", "pelican", &b.2, &a.2, 1e-12);
-        assert_close("τ", "pelican", &b.3, &a.3, 1e-12);
-        assert_close("T", "pelican", &[b.4], &[a.4], 1e-12);
+        assert_within_largest("M", "pelican", &b.0, &a.0, 1e-12);
+        assert_within_largest("C", "pelican", &b.1, &a.1, 1e-12);
+        assert_within_largest("g", "pelican", &b.2, &a.2, 1e-12);
+        assert_within_largest("τ", "pelican", &b.3, &a.3, 1e-12);
+        assert_within_largest("T", "pelican", &[b.4], &[a.4], 1e-12);
         // U may differ by a constant (where the potential is zero): the difference is fixed.
         let d = b.5 - a.5;
         let d0 = *offset.get_or_insert(d);
