@@ -38,6 +38,7 @@
 use crate::bounds_file::{self, Lookup};
 use crate::diag::Diagnostic;
 use crate::emit::names::{snake, Namer};
+use crate::emit::WARNING_PREFIX;
 use crate::DescriptionKind;
 use std::fmt::{self, Write as _};
 use std::path::{Path, PathBuf};
@@ -91,7 +92,8 @@ pub struct Generated {
     pub rerun_if_changed: Vec<PathBuf>,
     /// Files rewritten because their text changed (unchanged files are left alone).
     pub written: Vec<PathBuf>,
-    /// Things the build should report without failing (a stale bounds file), one line each.
+    /// Things the build should report without failing (a stale bounds file, coordinates
+    /// that move no mass), one line each.
     pub warnings: Vec<String>,
 }
 
@@ -510,6 +512,10 @@ impl Builder {
                     })
                     .map(str::to_string);
                 if let Some(type_name) = type_name {
+                    let header = previous.lines().take_while(|l| !l.is_empty());
+                    result.warnings.extend(
+                        header.filter_map(|l| l.strip_prefix(WARNING_PREFIX).map(str::to_string)),
+                    );
                     return Ok((previous, type_name));
                 }
             }
@@ -518,6 +524,7 @@ impl Builder {
             gravity: self.gravity,
         };
         let mut model = crate::load_str_with(&source, path, display, &options)?;
+        result.warnings.extend(model.massless_warning(display));
         let type_name = crate::emit::names::camel(&model.name);
         let mut dynamics = model.dynamics();
         if self.articulated {

@@ -928,3 +928,65 @@ fn scale_attributes(text: &str, attributes: &[&str]) -> String {
     }
     out
 }
+
+#[test]
+fn a_description_with_a_massless_joint_is_warned_about_and_bounded_exactly() {
+    // The bundled Pelican URDF with a pan joint carrying a camera without <inertial>.
+    let dir = std::env::temp_dir().join(format!("eldyn-cli-massless-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let arm = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/descriptions/pelican.urdf"
+    ))
+    .unwrap();
+    let tip = arm.rfind("</robot>").unwrap();
+    let camera = r#"  <joint name="pan" type="continuous"><parent link="link2"/><child link="camera"/>
+    <origin xyz="0.1 0 0"/><axis xyz="1 0 0"/></joint>
+  <link name="camera"/>
+"#;
+    let file = dir.join("arm.urdf");
+    std::fs::write(&file, format!("{}{camera}{}", &arm[..tip], &arm[tip..])).unwrap();
+    let file = file.to_str().unwrap();
+    let warning = format!(
+        "warning: {file}: coordinate pan moves no mass: M(q) has a zero row and column for it"
+    );
+    for args in [
+        vec!["generate", file],
+        vec![
+            "eval",
+            file,
+            "--q",
+            "0.3,-0.2,1",
+            "--qd",
+            "1,0.5,2",
+            "--json",
+        ],
+    ] {
+        let out = eldyn(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {stderr}");
+        assert!(stderr.starts_with(&warning), "{args:?}: {stderr}");
+    }
+    let v = json(&eldyn(&[
+        "eval",
+        file,
+        "--q",
+        "0.3,-0.2,1",
+        "--qd",
+        "1,0.5,2",
+        "--json",
+    ]));
+    for k in 0..3 {
+        assert_eq!(num(&v["M"][2][k]), 0.0);
+        assert_eq!(num(&v["M"][k][2]), 0.0);
+    }
+    assert!(num(&v["M"][1][1]) > 0.01);
+    let out = eldyn(&["bounds", file, "--method", "tight", "--json"]);
+    let v = json(&out);
+    assert_eq!(
+        v["tight"]["lambda_min"]["certified"],
+        serde_json::json!(0.0)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).starts_with(&warning));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -243,3 +243,12 @@ pub fn tree_friction(tree: &eldyn_codegen::tree::RigidBodyTree, qd: &[f64]) -> V
         .collect();
     tree.coordinate_forces(&per_joint)
 }
+
+/// The coordinates whose row of `m` (n×n, row-major) is exactly zero: those that move no
+/// mass (see `Model::massless_coordinates`), for which forward dynamics and `solve_mass`
+/// must fail with a zero pivot rather than return numbers. Empty for the bundled models.
+pub fn zero_rows(m: &[f64], n: usize) -> Vec<usize> {
+    (0..n)
+        .filter(|&k| m[k * n..(k + 1) * n].iter().all(|&x| x == 0.0))
+        .collect()
+}

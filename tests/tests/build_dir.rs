@@ -74,3 +74,52 @@ fn every_bad_description_is_reported() {
     );
     assert!(!out.join("robots.rs").exists(), "no index after a failure");
 }
+
+#[test]
+fn a_coordinate_that_moves_no_mass_is_a_warning_of_every_build() {
+    let (dir, out) = scratch("massless");
+    // The bundled two-link arm with a massless camera on a pan joint at the tip.
+    let arm = std::fs::read_to_string(description("pelican.urdf")).unwrap();
+    let tip = arm.rfind("</robot>").unwrap();
+    let child = arm
+        .match_indices("<child link=\"")
+        .last()
+        .map(|(i, m)| {
+            let rest = &arm[i + m.len()..];
+            rest[..rest.find('"').unwrap()].to_string()
+        })
+        .unwrap();
+    let camera = format!(
+        r#"  <joint name="pan" type="continuous"><parent link="{child}"/><child link="camera"/>
+    <origin xyz="0.1 0 0"/><axis xyz="1 0 0"/></joint>
+  <link name="camera"/>
+"#
+    );
+    std::fs::write(
+        dir.join("arm.urdf"),
+        format!("{}{camera}{}", &arm[..tip], &arm[tip..]),
+    )
+    .unwrap();
+    std::fs::copy(description("pendulum.toml"), dir.join("pendulum.toml")).unwrap();
+    let expected = "descriptions/arm.urdf: coordinate pan moves no mass: M(q) has a zero row \
+                    and column for it at every q";
+    let first = generate_dir(&dir, &out, "descriptions").unwrap();
+    assert_eq!(first.warnings.len(), 1, "{:?}", first.warnings);
+    assert!(
+        first.warnings[0].starts_with(expected),
+        "{}",
+        first.warnings[0]
+    );
+    let module = std::fs::read_to_string(out.join("arm.rs")).unwrap();
+    let header: Vec<&str> = module.lines().take_while(|l| !l.is_empty()).collect();
+    assert!(
+        header
+            .iter()
+            .any(|l| l.starts_with(&format!("// Warning: {expected}"))),
+        "{header:?}"
+    );
+    // A build that reuses the module reports it again.
+    let again = generate_dir(&dir, &out, "descriptions").unwrap();
+    assert!(again.written.is_empty(), "{:?}", again.written);
+    assert_eq!(again.warnings, first.warnings);
+}

@@ -123,6 +123,16 @@ fn mass_matrix_is_symmetric_positive_definite() {
                     }
                 }
             }
+            // A coordinate that moves no mass (a description dropped in with a massless
+            // finger, say) has an exactly zero row and column; the rest is positive definite.
+            let massless = sym.model.massless_coordinates();
+            for &k in &massless {
+                for i in 0..n {
+                    assert_eq!(m[k * n + i], 0.0, "{}: row {k} of M", h.name());
+                    assert_eq!(m[i * n + k], 0.0, "{}: column {k} of M", h.name());
+                }
+                m[k * n + k] = 1.0;
+            }
             // Cholesky by hand: every pivot positive.
             let mut l = vec![0.0; n * n];
             for j in 0..n {

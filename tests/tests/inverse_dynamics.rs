@@ -3,9 +3,9 @@
 //! M with the bias from one pass), and forward dynamics through them inverts them.
 
 use eldyn_runtime::nalgebra::SVector;
-use eldyn_runtime::{forward_dynamics, Model};
+use eldyn_runtime::{forward_dynamics, DynamicsError, Model};
 use eldyn_tests::generated::{branched_slider, scara, slider1, xarm7_friction};
-use eldyn_tests::Rng;
+use eldyn_tests::{zero_rows, Rng};
 
 fn assert_close<const N: usize>(
     what: &str,
@@ -55,7 +55,18 @@ fn check<M: Model<N>, const N: usize>(model: M) -> usize {
         if (bias - model.gravity(&q)).norm() > 1e-6 {
             moving += 1;
         }
-        let back = forward_dynamics(&model, &q, &qd, &id).expect("M(q) positive definite");
+        let massless = zero_rows(model.mass_matrix(&q).transpose().as_slice(), N);
+        let back = match forward_dynamics(&model, &q, &qd, &id) {
+            // A description dropped in with a coordinate that moves no mass: M(q) is
+            // singular, and forward dynamics says so at a zero pivot of that coordinate.
+            Err(DynamicsError::NotPositiveDefinite { index, pivot })
+                if pivot == 0.0 && massless.contains(&index) =>
+            {
+                continue
+            }
+            r => r.expect("M(q) positive definite"),
+        };
+        assert!(massless.is_empty(), "{}: M singular, fd {back}", M::NAME);
         let scale = 1.0 + qdd.norm();
         assert!(
             (back - qdd).norm() <= 1e-8 * scale,

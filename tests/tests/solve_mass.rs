@@ -8,7 +8,7 @@ use eldyn_tests::generated::{
     branched_slider, chain4, exotic, explicit_arm, hostile_names, scara, skew_tree, slider1,
     xarm7_friction,
 };
-use eldyn_tests::Rng;
+use eldyn_tests::{zero_rows, Rng};
 
 /// What the runtime gives for `m x = b`: for a symmetric M, its LDLᵀ of M with rows and
 /// columns reversed (the generated solve's pivot order, last coordinate first), the failing
@@ -65,7 +65,9 @@ fn check<M: Model<N>, const N: usize>(model: M) {
         let m = model.mass_matrix(&q);
         let what = format!("{} at round {round}", M::NAME);
         let x = model.solve_mass(&m, &b);
-        assert!(x.is_ok(), "{what}: M(q) refused: {x:?}");
+        // Only a coordinate that moves no mass (an exactly zero row) makes M(q) singular.
+        let massless = zero_rows(m.transpose().as_slice(), N);
+        assert_eq!(x.is_ok(), massless.is_empty(), "{what}: {x:?}");
         same(x, reference::<M, N>(&m, &b), &what);
         // A pivot driven negative, an entry not finite, and couplings inflated until M is
         // indefinite (kept to M's sparsity pattern, which the generated solve relies on).

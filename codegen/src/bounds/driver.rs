@@ -178,6 +178,17 @@ pub fn compute_bounds_with_progress(
             .collect(),
     };
     let mut jobs = jobs(model, dynamics, &derivatives, options);
+    // A coordinate that moves no mass zeroes a row and column of the positive
+    // semidefinite M(q) of a tree: λmin{M} = 0 exactly, at every q and for every value of
+    // the parameters (a massless body has none). No search needed, and none could certify
+    // it from below better than with round-off of either sign.
+    let massless = !model.massless_coordinates().is_empty();
+    const LAMBDA_MIN: usize = 6;
+    debug_assert_eq!(jobs[LAMBDA_MIN].name, "tight.lambda_min");
+    let lambda_min_exact = massless && !jobs[LAMBDA_MIN].skip;
+    if lambda_min_exact {
+        jobs[LAMBDA_MIN].skip = true;
+    }
     // The trigonometric forms are exact in the coordinates at fixed parameter values;
     // over parameter intervals the graph's enclosures (bisected along the parameters too)
     // are used instead.
@@ -223,11 +234,19 @@ pub fn compute_bounds_with_progress(
     });
     let mut stats = Vec::with_capacity(jobs.len());
     let mut values = Vec::with_capacity(jobs.len());
-    for (job, r) in jobs.iter().zip(results) {
+    for (k, (job, r)) in jobs.iter().zip(results).enumerate() {
         match r {
             Some((v, s)) => {
                 values.push(v);
                 stats.push(s);
+            }
+            None if k == LAMBDA_MIN && lambda_min_exact => {
+                values.push(Ok((0.0, 0.0)));
+                stats.push(SearchStats {
+                    name: job.name.to_string(),
+                    boxes: 0,
+                    converged: true,
+                });
             }
             None if n == 0 => values.push(Err("the model has no coordinates".into())),
             None => values.push(Err(format!(
@@ -261,9 +280,10 @@ pub fn compute_bounds_with_progress(
     };
     let lambda_max = scaled(&values[5], 1.0);
     let lambda_min = match &values[6] {
+        // 0 - c rather than -c: an exact zero is +0, not -0.
         Ok((c, s)) => Value::Certified {
-            certified: -c,
-            sampled: -s,
+            certified: 0.0 - c,
+            sampled: 0.0 - s,
         },
         Err(e) => Value::Unbounded(e.clone()),
     };

@@ -224,6 +224,62 @@ impl Model {
         self.mass[j * n + i] = e;
     }
 
+    /// The coordinates of a kinematic tree that move no mass: those whose diagonal entry
+    /// of M(q) is zero in the expression graph, because every body their joint moves is
+    /// massless (a link without `<inertial>`, a kinematics-only description) or its mass
+    /// lies on the axis with no inertia about it. M(q) of a tree is positive semidefinite,
+    /// so a zero diagonal entry zeroes its whole row and column: M(q) is singular at every
+    /// q, λmin{M} = 0 and forward dynamics has no solution. Empty for hand-written models,
+    /// whose M must be positive definite.
+    pub fn massless_coordinates(&self) -> Vec<usize> {
+        let n = self.dof();
+        if self.tree.is_none() {
+            return Vec::new();
+        }
+        (0..n)
+            .filter(|&k| self.graph.as_const(self.mass[k * n + k]) == Some(0.0))
+            .collect()
+    }
+
+    /// One line naming the coordinates of [`Model::massless_coordinates`], prefixed with
+    /// `display` (the description's path), or `None` when every coordinate moves mass.
+    pub fn massless_warning(&self, display: &str) -> Option<String> {
+        let massless = self.massless_coordinates();
+        if massless.is_empty() {
+            return None;
+        }
+        if massless.len() == self.dof() {
+            return Some(format!(
+                "{display}: no coordinate moves mass: M(q) = 0 at every q, so λmin{{M}} = 0 \
+                 and forward dynamics has no solution; the links need mass and inertia (a \
+                 URDF <inertial>) for a model that can be simulated"
+            ));
+        }
+        let names: Vec<&str> = massless
+            .iter()
+            .map(|&k| self.coordinates[k].name.as_str())
+            .collect();
+        let (which, each, whose) = if massless.len() == 1 {
+            (
+                format!("coordinate {} moves", names[0]),
+                "it",
+                "its joint moves",
+            )
+        } else {
+            (
+                format!("coordinates {} move", names.join(", ")),
+                "each",
+                "their joints move",
+            )
+        };
+        Some(format!(
+            "{display}: {which} no mass: M(q) has a zero row and column for {each} at every \
+             q, so M(q) is singular, λmin{{M}} = 0 and forward dynamics has no solution; the \
+             links {whose} need mass and inertia (a URDF <inertial>) for a model that can \
+             be simulated"
+        ))
+    }
+
     /// A variable assignment for the interpreter: parameter values, then the given q and q̇;
     /// other inputs (added by [`Model::dynamics`]) start at zero.
     pub fn assignment(&self, q: &[f64], qd: &[f64]) -> Vec<f64> {

@@ -150,6 +150,7 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     let text = String::from_utf8(bytes)
         .map_err(|e| CliError(format!("{display}: the file is not UTF-8 text: {e}")))?;
     let mut model = eldyn_codegen::load_str(&text, &path, &display)?;
+    crate::eval::warn_massless(&model, &display);
     if model.explicit_coriolis.is_some() && write {
         return Err(CliError(format!(
             "{display}: --write stores the constants the build emits as BOUNDS, which assume the textbook's symmetric M; an explicit-form model (`form = \"explicit\"`) gets none, so its constants are not stored"

@@ -46,10 +46,18 @@ pub fn generate(args: &Args) -> Result<(), CliError> {
     let mut model = eldyn_codegen::load_with(Path::new(file), file, &load_options(args)?)?;
     let (text, costs) = eldyn_codegen::emit_module_costed(&mut model)?;
     out!("{text}");
+    warn_massless(&model, file);
     // The cost of each function on standard error, so the module text stays pipeable.
     eprintln!("operations: {}", cost_list(&costs.operations));
     eprintln!("arithmetic: {}", cost_list(&costs.arithmetic));
     Ok(())
+}
+
+/// The warning of a description with coordinates that move no mass, on standard error.
+pub fn warn_massless(model: &eldyn_codegen::Model, display: &str) {
+    if let Some(w) = model.massless_warning(display) {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// `function count, …` of a cost table, as `generate` and `bench` print it.
@@ -190,6 +198,7 @@ fn eval_generated(h: &'static dyn DynModel, args: &Args) -> Result<Evaluated, Cl
 
 fn eval_interpreted(file: &str, args: &Args) -> Result<Evaluated, CliError> {
     let mut model = eldyn_codegen::load_with(Path::new(file), file, &load_options(args)?)?;
+    warn_massless(&model, file);
     let d = model.dynamics();
     let n = model.dof();
     let (q, qd, qdd) = state(args, n)?;

@@ -1089,6 +1089,24 @@ fn failure(e: &eldyn_runtime::SimulationError) -> Option<Failure> {
     }
 }
 
+/// The coordinate of a zero pivot of M(q) at the start of a run: a coordinate that moves
+/// no mass, which makes M(q) singular at every q (the build warns about such descriptions).
+fn zero_pivot_at_start(e: &eldyn_runtime::SimulationError) -> Option<usize> {
+    use eldyn_runtime::{DynamicsError as D, SimulationError as S};
+    let d = match e {
+        S::Dynamics { t, error } if *t == 0.0 => error,
+        S::Control {
+            t,
+            error: ControlError::Dynamics(error),
+        } if *t == 0.0 => error,
+        _ => return None,
+    };
+    match *d {
+        D::NotPositiveDefinite { index, pivot: 0.0 } => Some(index),
+        _ => None,
+    }
+}
+
 /// The end of a run: a failed run removes the plot placeholder [`recorder`] created and
 /// reports the error (and whether the CSV holds the samples up to then); a failed CSV
 /// write is an error naming the file.
@@ -1118,7 +1136,20 @@ fn finish<T>(
                  where the model is singular or, more likely, diverged until M lost its \
                  precision: {advice}"
             ),
-            None => String::new(),
+            None => match zero_pivot_at_start(&e) {
+                Some(k) => {
+                    let name = eldyn_robots::find(c.module)
+                        .and_then(|h| h.coordinate(k))
+                        .map_or_else(|| format!("{k}"), |c| c.name.to_string());
+                    format!(
+                        "; M(q) has a zero pivot at coordinate {name} at the start: a \
+                         coordinate that moves no mass (every link its joint moves massless) \
+                         makes M(q) singular at every q, and no law can be simulated on it \
+                         (the build warned; give those links an <inertial>)"
+                    )
+                }
+                None => String::new(),
+            },
         };
         return Err(CliError(format!("simulation failed: {e}{hint}{kept}")));
     }
@@ -1220,7 +1251,7 @@ fn run_logging<M: Model<N>, C: Controller<N>, const N: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::{failure, Failure};
+    use super::{failure, zero_pivot_at_start, Failure};
     use eldyn_runtime::{ControlError, DynamicsError, SimulationError};
 
     #[test]
@@ -1247,5 +1278,24 @@ mod tests {
         let gain = ControlError::InvalidGain { what: "kv" };
         assert_eq!(kind(law(0.5, gain)), "none");
         assert_eq!(kind(SimulationError::InvalidConfig { what: "dt" }), "none");
+    }
+
+    #[test]
+    fn only_an_exactly_zero_pivot_at_the_start_names_a_massless_coordinate() {
+        let pivot = |pivot| DynamicsError::NotPositiveDefinite { index: 2, pivot };
+        let plant = |t, error| SimulationError::Dynamics { t, error };
+        let law = |t, error| SimulationError::Control {
+            t,
+            error: ControlError::Dynamics(error),
+        };
+        assert_eq!(zero_pivot_at_start(&plant(0.0, pivot(0.0))), Some(2));
+        assert_eq!(zero_pivot_at_start(&law(0.0, pivot(0.0))), Some(2));
+        assert_eq!(zero_pivot_at_start(&plant(0.0, pivot(-1e-9))), None);
+        assert_eq!(zero_pivot_at_start(&plant(0.5, pivot(0.0))), None);
+        let lu = DynamicsError::Singular {
+            index: 2,
+            pivot: 0.0,
+        };
+        assert_eq!(zero_pivot_at_start(&plant(0.0, lu)), None);
     }
 }
