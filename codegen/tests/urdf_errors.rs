@@ -123,3 +123,51 @@ fn load_description_dispatches_on_extension() {
     let e = eldyn_codegen::tree::load_description(format!("{dir}/README.md")).unwrap_err();
     assert!(e.message.contains("unknown tree description type"));
 }
+
+/// A link fixed to the base never moves, so its inertia is not in the dynamics and an
+/// indefinite placeholder tensor there is not an error (TIAGo's antenna links carry one);
+/// on a link that moves, the same tensor is.
+#[test]
+fn an_indefinite_tensor_on_a_link_fixed_to_the_base_is_not_read() {
+    // TIAGo's antenna tensor: principal moments −3.5e-8, 3.5e-8, 9.1e-8.
+    let antenna = r#"<inertial><mass value="0.000001"/><inertia ixx="0.00000002371"
+        ixy="0.00000006119" ixz="0.00000001179" iyy="0.00000002833" iyz="0.00000000774"
+        izz="0.00000003849"/></inertial>"#;
+    let arm = |antenna_link: &str, parent: &str| {
+        format!(
+            r#"<robot name="base_with_antenna">
+  <link name="footprint"/>
+  <joint name="base_joint" type="fixed"><parent link="footprint"/><child link="base"/>
+    <origin xyz="0 0 0.1"/></joint>
+  <link name="base"><inertial><mass value="30"/>
+    <inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="antenna_joint" type="fixed"><parent link="{parent}"/><child link="antenna"/>
+    <origin xyz="-0.2 0.1 0.2"/></joint>
+  <link name="antenna">{antenna_link}</link>
+  <joint name="torso" type="prismatic"><parent link="base"/><child link="torso"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="0.35" effort="100" velocity="0.1"/></joint>
+  <link name="torso"><inertial><origin xyz="0 0 0.2"/><mass value="10"/>
+    <inertia ixx="0.5" iyy="0.5" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="head" type="revolute"><parent link="torso"/><child link="head"/>
+    <origin xyz="0.1 0 0.5"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+  <link name="head"><inertial><origin xyz="0.05 0.01 0"/><mass value="2"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+</robot>"#
+        )
+    };
+    let parse = |text: &str| eldyn_codegen::urdf::parse_urdf(text, "tiago_like.urdf");
+    let with = parse(&arm(antenna, "base")).unwrap();
+    let without = parse(&arm("", "base")).unwrap();
+    let q = [0.2, 0.7];
+    let m = eldyn_codegen::reference::crba(&with, &q).unwrap();
+    assert_eq!(m, eldyn_codegen::reference::crba(&without, &q).unwrap());
+    assert!(m[(0, 0)] > 11.9, "the torso and head move: {m}");
+    // Fixed to the head, the antenna moves with it, and its tensor is refused.
+    let e = parse(&arm(antenna, "head")).unwrap_err().to_string();
+    assert!(
+        e.starts_with("tiago_like.urdf:9:58: link \"antenna\": <inertia>: inertia tensor is not positive semidefinite (principal moments -3.5"),
+        "{e}"
+    );
+}

@@ -12,10 +12,16 @@ use crate::tree::{
 
 type Res<T> = Result<T, FrontendError>;
 
+/// The inertia of a link in its own frame, checked. A link `anchored` to the root (the root
+/// itself, or fixed to it through fixed joints only) never moves on a fixed base, so its
+/// inertia does not enter the dynamics and its tensor is not checked for positive
+/// semidefiniteness: published files carry indefinite placeholder tensors on such links
+/// (TIAGo's antennas, a humanoid's trunk fixed to its base link).
 fn link_inertia(
     src: &Source,
     raw: &super::raw::RawLink,
     link: Option<&urdf_rs::Link>,
+    anchored: bool,
 ) -> Res<Inertia> {
     let (Some(mass_node), Some(inertia_node), Some(link)) = (raw.mass, raw.inertia, link) else {
         return Ok(Inertia::zero());
@@ -30,6 +36,9 @@ fn link_inertia(
             &tag_with_attr(mass_node, "value"),
             "mass must be non-negative",
         ));
+    }
+    if anchored {
+        return Ok(Inertia::zero());
     }
     let i = &inertial.inertia;
     let about_com =
@@ -149,14 +158,6 @@ pub(crate) fn to_tree(src: &Source, raw: &RawIndex, robot: &urdf_rs::Robot) -> R
         .enumerate()
         .map(|(k, l)| (l.name.as_str(), k))
         .collect();
-
-    let mut links = Vec::with_capacity(raw.links.len());
-    for l in &raw.links {
-        links.push(LinkSpec {
-            name: l.name.clone(),
-            inertia: link_inertia(src, l, rs_links.get(l.name.as_str()).copied())?,
-        });
-    }
 
     let mut parent_of: Vec<Option<usize>> = vec![None; raw.links.len()];
     let mut joints = Vec::with_capacity(raw.joints.len());
@@ -325,6 +326,27 @@ pub(crate) fn to_tree(src: &Source, raw: &RawIndex, robot: &urdf_rs::Robot) -> R
                 rj.child_link, raw.links[root].name
             ),
         ));
+    }
+
+    // The links fixed to the root through fixed joints only, the root among them.
+    let mut anchored = vec![false; raw.links.len()];
+    anchored[root] = true;
+    let mut stack = vec![root];
+    while let Some(l) = stack.pop() {
+        for j in joints.iter().filter(|j| j.parent == l) {
+            if j.kind == JointSpecKind::Fixed && !anchored[j.child] {
+                anchored[j.child] = true;
+                stack.push(j.child);
+            }
+        }
+    }
+    let mut links = Vec::with_capacity(raw.links.len());
+    for (k, l) in raw.links.iter().enumerate() {
+        let rs = rs_links.get(l.name.as_str()).copied();
+        links.push(LinkSpec {
+            name: l.name.clone(),
+            inertia: link_inertia(src, l, rs, anchored[k])?,
+        });
     }
 
     let builder = TreeBuilder {
