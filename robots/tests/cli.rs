@@ -950,24 +950,7 @@ fn a_description_with_a_massless_joint_is_warned_about_and_bounded_exactly() {
     let warning = format!(
         "warning: {file}: coordinate pan moves no mass: M(q) has a zero row and column for it"
     );
-    for args in [
-        vec!["generate", file],
-        vec![
-            "eval",
-            file,
-            "--q",
-            "0.3,-0.2,1",
-            "--qd",
-            "1,0.5,2",
-            "--json",
-        ],
-    ] {
-        let out = eldyn(&args);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{args:?}: {stderr}");
-        assert!(stderr.starts_with(&warning), "{args:?}: {stderr}");
-    }
-    let v = json(&eldyn(&[
+    let eval = [
         "eval",
         file,
         "--q",
@@ -975,7 +958,16 @@ fn a_description_with_a_massless_joint_is_warned_about_and_bounded_exactly() {
         "--qd",
         "1,0.5,2",
         "--json",
-    ]));
+    ];
+    let mut outputs = Vec::new();
+    for args in [&["generate", file][..], &eval[..]] {
+        let out = eldyn(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {stderr}");
+        assert!(stderr.starts_with(&warning), "{args:?}: {stderr}");
+        outputs.push(out);
+    }
+    let v = json(&outputs[1]);
     for k in 0..3 {
         assert_eq!(num(&v["M"][2][k]), 0.0);
         assert_eq!(num(&v["M"][k][2]), 0.0);
