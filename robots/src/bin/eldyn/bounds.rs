@@ -16,6 +16,24 @@ use std::time::Instant;
 const LARGE_DOF: usize = 3;
 /// Default boxes per constant for models with more than [`LARGE_DOF`] coordinates.
 const LARGE_MODEL_BOXES: usize = 1500;
+/// Models with more coordinates than this use [`LARGER_MODEL_BOXES`] by default.
+const LARGER_DOF: usize = 7;
+/// Default boxes per constant for models with more than [`LARGER_DOF`] coordinates: a box
+/// of k_C2 holds n⁴ slices, and an 8-joint arm with gripper took 247 s for 1500 boxes, 47 s
+/// for 300.
+const LARGER_MODEL_BOXES: usize = 300;
+
+/// The default boxes per constant of a model with `dof` coordinates, `small` up to
+/// [`LARGE_DOF`].
+fn default_boxes(dof: usize, small: usize) -> usize {
+    if dof > LARGER_DOF {
+        LARGER_MODEL_BOXES
+    } else if dof > LARGE_DOF {
+        LARGE_MODEL_BOXES
+    } else {
+        small
+    }
+}
 
 /// Options taking a value.
 pub const OPTIONS: &[&str] = &[
@@ -168,9 +186,9 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     }
     let dynamics = model.dynamics();
     // Larger trees get a smaller default budget so that a 7-DOF arm finishes well inside a
-    // minute; the table says which searches stopped at it.
-    if args.option("max-boxes").is_none() && model.dof() > LARGE_DOF {
-        options.max_boxes = LARGE_MODEL_BOXES;
+    // minute and an 8-DOF tree in about one; the table says which searches stopped at it.
+    if args.option("max-boxes").is_none() {
+        options.max_boxes = default_boxes(model.dof(), options.max_boxes);
     }
     let start = Instant::now();
     let show = std::io::stderr().is_terminal();
@@ -335,4 +353,20 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
         start.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::default_boxes;
+
+    #[test]
+    fn the_default_budget_shrinks_with_the_coordinates() {
+        let small = eldyn_codegen::bounds::BoundsOptions::default().max_boxes;
+        let budgets: Vec<usize> = (1..=9).map(|n| default_boxes(n, small)).collect();
+        assert_eq!(
+            budgets,
+            [small, small, small, 1500, 1500, 1500, 1500, 300, 300]
+        );
+        assert!(small > 1500, "the small models get the most work: {small}");
+    }
 }
