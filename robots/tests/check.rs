@@ -206,9 +206,9 @@ fn laws_without_conditions_say_so_and_bad_input_exits_2() {
 
 #[test]
 fn an_arm_whose_lambda_min_is_not_certified_reports_it() {
-    let v = json(&[
-        "check",
-        "puma560",
+    // The gripper arm's prismatic fingers leave it without the configuration-independent
+    // bound, and branch-and-bound does not certify λmin{M} > 0 over its five coordinates.
+    let args = [
         "--controller",
         "pid",
         "--kp",
@@ -217,7 +217,8 @@ fn an_arm_whose_lambda_min_is_not_certified_reports_it() {
         "20",
         "--ki",
         "1",
-    ]);
+    ];
+    let v = json(&[&["check", "gripper_arm"][..], &args].concat());
     let c = condition(&v, "kv_bound");
     assert_eq!(c["holds"], false);
     assert_eq!(c["rhs"], serde_json::Value::Null, "+∞ in JSON");
@@ -228,6 +229,17 @@ fn an_arm_whose_lambda_min_is_not_certified_reports_it() {
             .starts_with("λmin{M} is not certified positive"),
         "{c}"
     );
+    // The PUMA 560's λmin{M} is certified positive (from its rotational inertias), so (9.10)
+    // is a finite bound, and these gains fail it.
+    let v = json(&[&["check", "puma560"][..], &args].concat());
+    let c = condition(&v, "kv_bound");
+    let k = &c["constants"];
+    let lambda_min = num(&k["lambda_min_M"]);
+    assert!(lambda_min > 3e-5, "{c}");
+    let expected = 1.0 / (100.0 - num(&k["k_g"])) * num(&k["lambda_max_M"]).powi(2) / lambda_min;
+    assert!((num(&c["rhs"]) - expected).abs() <= 1e-12 * expected, "{c}");
+    assert_eq!(c["holds"], false);
+    assert!(c.get("note").is_none_or(|n| n.is_null()), "{c}");
     // 100 > the tight k_g of the Puma (48.6) but not the textbook's (275).
     let k = condition(&v, "kp_exceeds_kg");
     assert_eq!(k["holds"], true);

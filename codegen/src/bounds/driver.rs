@@ -279,10 +279,18 @@ pub fn compute_bounds_with_progress(
         k_g: scaled(&values[4], nf),
     };
     let lambda_max = scaled(&values[5], 1.0);
+    // The search's bound, or the configuration-independent one of a tree of revolute
+    // joints when that is larger (at the description's values only: over a parameter box
+    // Ω the rotational inertias are not fixed).
+    let floor = if options.parameters.is_empty() && !lambda_min_exact {
+        super::floor::lambda_min_floor(model)
+    } else {
+        None
+    };
     let lambda_min = match &values[6] {
         // 0 - c rather than -c: an exact zero is +0, not -0.
         Ok((c, s)) => Value::Certified {
-            certified: 0.0 - c,
+            certified: floor.map_or(0.0 - c, |f| f.max(0.0 - c)),
             sampled: 0.0 - s,
         },
         Err(e) => Value::Unbounded(e.clone()),

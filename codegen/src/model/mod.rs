@@ -13,6 +13,9 @@ pub use linear::{
 use crate::expr::{Graph, NodeId, VarId, VarKind};
 use std::sync::Arc;
 
+/// A body's parent (`None` on the base) and its inertia tensor about its centre of mass.
+pub type BodyInertia = (Option<usize>, [[f64; 3]; 3]);
+
 /// The dynamics of a kinematic tree, for models whose C, τ and regressor come from
 /// Newton–Euler passes instead of differentiating M. Implemented by the multibody layer,
 /// which builds on this one (frontends → tree → multibody → model → emission).
@@ -43,6 +46,11 @@ pub trait TreeMechanics: std::fmt::Debug + Send + Sync {
         qd: &[NodeId],
         u: &[NodeId],
     ) -> Option<(Vec<NodeId>, Vec<NodeId>)>;
+    /// For a tree of revolute joints, each a coordinate of its own: each body's parent and
+    /// its inertia tensor about its centre of mass at the description's values, from which
+    /// the bounds derive a lower bound of λmin{M} that holds at every configuration.
+    /// `None` for trees with prismatic or mimic joints.
+    fn rotational_inertias(&self) -> Option<Vec<BodyInertia>>;
     /// The standard inertial and friction parameters of the unknown bodies and the
     /// dynamics as linear forms in them; returns the unknown body names too.
     fn standard_forms(

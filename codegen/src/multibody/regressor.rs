@@ -171,6 +171,19 @@ impl TreeMechanics for SpatialTree {
         cheaper(g, newton_euler, Some(from_potential), |t| t.clone())
     }
 
+    fn rotational_inertias(&self) -> Option<Vec<crate::model::BodyInertia>> {
+        if self.is_coupled() || self.prismatic.iter().any(|&p| p) {
+            return None;
+        }
+        Some(
+            self.parent
+                .iter()
+                .zip(&self.bodies)
+                .map(|(&p, b)| (p, b.inertia))
+                .collect(),
+        )
+    }
+
     fn articulated(
         &self,
         g: &mut Graph,
