@@ -980,5 +980,32 @@ fn a_description_with_a_massless_joint_is_warned_about_and_bounded_exactly() {
         serde_json::json!(0.0)
     );
     assert!(String::from_utf8_lossy(&out.stderr).starts_with(&warning));
+    let out = eldyn(&["bounds", file, "--method", "tight"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("lambda_min is exactly 0: some coordinate moves no mass"),
+        "{text}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bounds_says_when_lambda_min_comes_from_the_rotational_inertias() {
+    let line = "lambda_min is the bound from the bodies' rotational inertias";
+    let out = eldyn(&["bounds", "puma560", "--max-boxes", "10"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success() && text.contains(line), "{text}");
+    let v = json(&eldyn(&[
+        "bounds",
+        "puma560",
+        "--max-boxes",
+        "10",
+        "--json",
+    ]));
+    let lambda_min = num(&v["tight"]["lambda_min"]["certified"]);
+    assert!((3e-5..3.9e-5).contains(&lambda_min), "{lambda_min}");
+    // The Pelican's search converges above that bound, and says nothing.
+    let out = eldyn(&["bounds", "pelican_urdf", "--method", "tight"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success() && !text.contains(line), "{text}");
 }

@@ -203,6 +203,12 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
         }
     };
     let b = compute_bounds_with_progress(&model, &dynamics, &options, &mut progress);
+    // The bound from the rotational inertias, to say whether λmin is that one.
+    let floor = if options.parameters.is_empty() {
+        eldyn_codegen::bounds::floor::lambda_min_floor(&model)
+    } else {
+        None
+    };
     if show && start.elapsed().as_secs_f64() > 0.5 {
         eprintln!();
     }
@@ -347,6 +353,19 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
             options.max_boxes,
             open.join(", ")
         );
+    }
+    // Say where λmin comes from when it is not the search's own bound.
+    if let (true, Value::Certified { certified, .. }) = (method != "textbook", &b.tight.lambda_min)
+    {
+        if *certified > 0.0 && floor == Some(*certified) {
+            outln!(
+                "lambda_min is the bound from the bodies' rotational inertias, which holds at \
+                 every q (1/λmax(D diag(μ)⁻¹ Dᵀ), see README \"Bound constants\"); the search's \
+                 own bound is lower."
+            );
+        } else if *certified == 0.0 && !model.massless_coordinates().is_empty() {
+            outln!("lambda_min is exactly 0: some coordinate moves no mass (see the warning).");
+        }
     }
     outln!(
         "({:.2} s; λmin is certified from below, every other value from above)",
