@@ -665,8 +665,17 @@ fn bad_input_exits_2_with_an_error_line() {
     let out = simulate(&["boom_crane", "--controller", "pd", "--q0", "0,0,0"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("simulation failed"), "{err}");
-    // A singular mass matrix at the start is not a divergence.
+    // A singular mass matrix at the start is not a divergence, and the rope of length 0
+    // makes M singular there only: the swing moves the payload elsewhere.
     assert!(!err.contains("diverged"), "{err}");
+    assert!(
+        err.contains(
+            "M(q) has a zero pivot at coordinate q3 at the start: the model is singular at \
+             that configuration (--q0), not elsewhere"
+        ),
+        "{err}"
+    );
+    assert!(!err.contains("moves no mass"), "{err}");
 }
 
 #[test]

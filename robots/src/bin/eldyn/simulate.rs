@@ -1107,6 +1107,26 @@ fn zero_pivot_at_start(e: &eldyn_runtime::SimulationError) -> Option<usize> {
     }
 }
 
+/// Whether M(q)'s diagonal entry k is zero at three configurations spread over the
+/// coordinates' limits (or about 0 where there are none): a coordinate that moves no mass,
+/// rather than a configuration where the model is singular.
+fn moves_no_mass(h: &dyn eldyn_runtime::DynModel, k: usize) -> bool {
+    let n = h.dof();
+    let mut m = vec![0.0; n * n];
+    [0.3, 1.1, -0.9].iter().all(|&start| {
+        let q: Vec<f64> = (0..n)
+            .map(|i| {
+                let x = start + 0.37 * i as f64;
+                match h.coordinate(i).and_then(|c| c.limits) {
+                    Some((lo, hi)) => lo + (hi - lo) * (0.5 + 0.4 * x.sin()),
+                    None => x,
+                }
+            })
+            .collect();
+        h.mass_matrix(&q, &mut m).is_ok() && m[k * n + k] == 0.0
+    })
+}
+
 /// The end of a run: a failed run removes the plot placeholder [`recorder`] created and
 /// reports the error (and whether the CSV holds the samples up to then); a failed CSV
 /// write is an error naming the file.
@@ -1136,19 +1156,26 @@ fn finish<T>(
                  where the model is singular or, more likely, diverged until M lost its \
                  precision: {advice}"
             ),
-            None => match zero_pivot_at_start(&e) {
-                Some(k) => {
-                    let name = eldyn_robots::find(c.module)
-                        .and_then(|h| h.coordinate(k))
+            None => match (zero_pivot_at_start(&e), eldyn_robots::find(c.module)) {
+                (Some(k), Some(h)) => {
+                    let name = h
+                        .coordinate(k)
                         .map_or_else(|| format!("{k}"), |c| c.name.to_string());
-                    format!(
-                        "; M(q) has a zero pivot at coordinate {name} at the start: a \
-                         coordinate that moves no mass (every link its joint moves massless) \
-                         makes M(q) singular at every q, and no law can be simulated on it \
-                         (the build warned; give those links an <inertial>)"
-                    )
+                    if moves_no_mass(h, k) {
+                        format!(
+                            "; M(q) has a zero pivot at coordinate {name} at the start, and its \
+                             row of M(q) is zero elsewhere too: a coordinate that moves no mass \
+                             makes M(q) singular at every q, and no law can be simulated on it \
+                             (the build warned; give the links its joint moves an <inertial>)"
+                        )
+                    } else {
+                        format!(
+                            "; M(q) has a zero pivot at coordinate {name} at the start: the \
+                             model is singular at that configuration (--q0), not elsewhere"
+                        )
+                    }
                 }
-                None => String::new(),
+                _ => String::new(),
             },
         };
         return Err(CliError(format!("simulation failed: {e}{hint}{kept}")));
