@@ -303,14 +303,18 @@ pub(crate) fn to_tree(src: &Source, raw: &RawIndex, robot: &urdf_rs::Robot) -> R
         }
     };
 
-    // Reachability from the root: links left over form loops.
+    // Reachability from the root: links left over form loops. On the way, the links
+    // anchored to the root: the root, and those fixed to it through fixed joints only.
     let mut reached = vec![false; raw.links.len()];
+    let mut anchored = vec![false; raw.links.len()];
     reached[root] = true;
+    anchored[root] = true;
     let mut stack = vec![root];
     while let Some(l) = stack.pop() {
         for j in joints.iter().filter(|j| j.parent == l) {
             if !reached[j.child] {
                 reached[j.child] = true;
+                anchored[j.child] = anchored[l] && j.kind == JointSpecKind::Fixed;
                 stack.push(j.child);
             }
         }
@@ -328,18 +332,6 @@ pub(crate) fn to_tree(src: &Source, raw: &RawIndex, robot: &urdf_rs::Robot) -> R
         ));
     }
 
-    // The links fixed to the root through fixed joints only, the root among them.
-    let mut anchored = vec![false; raw.links.len()];
-    anchored[root] = true;
-    let mut stack = vec![root];
-    while let Some(l) = stack.pop() {
-        for j in joints.iter().filter(|j| j.parent == l) {
-            if j.kind == JointSpecKind::Fixed && !anchored[j.child] {
-                anchored[j.child] = true;
-                stack.push(j.child);
-            }
-        }
-    }
     let mut links = Vec::with_capacity(raw.links.len());
     for (k, l) in raw.links.iter().enumerate() {
         let rs = rs_links.get(l.name.as_str()).copied();
