@@ -512,10 +512,7 @@ impl Builder {
                     })
                     .map(str::to_string);
                 if let Some(type_name) = type_name {
-                    let header = previous.lines().take_while(|l| !l.is_empty());
-                    result.warnings.extend(
-                        header.filter_map(|l| l.strip_prefix(WARNING_PREFIX).map(str::to_string)),
-                    );
+                    result.warnings.extend(header_warnings(&previous));
                     return Ok((previous, type_name));
                 }
             }
@@ -524,7 +521,6 @@ impl Builder {
             gravity: self.gravity,
         };
         let mut model = crate::load_str_with(&source, path, display, &options)?;
-        result.warnings.extend(model.massless_warning(display));
         let type_name = crate::emit::names::camel(&model.name);
         let mut dynamics = model.dynamics();
         if self.articulated {
@@ -565,8 +561,17 @@ impl Builder {
             Some((first, rest)) => format!("{first}\n{hash_line}\n{rest}"),
             None => text,
         };
+        result.warnings.extend(header_warnings(&text));
         Ok((text, type_name))
     }
+}
+
+/// The warnings a generated module carries in its header (lines before the first blank
+/// one), the same whether the module was just generated or is reused.
+fn header_warnings(text: &str) -> impl Iterator<Item = String> + '_ {
+    text.lines()
+        .take_while(|l| !l.is_empty())
+        .filter_map(|l| l.strip_prefix(WARNING_PREFIX).map(str::to_string))
 }
 
 /// A path as shown to people: `/` separated.
