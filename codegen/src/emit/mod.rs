@@ -170,8 +170,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
     let mut tail = None;
     // Additions, subtractions, multiplications and divisions as emitted, in the operations
     // left at run time.
-    let dynamic = sched.dynamic(graph);
-    let mut arithmetic = 0;
+    let arithmetic = sched.arithmetic(graph, chain::MAX_CHAIN);
     for (i, op) in sched.ops.iter().enumerate() {
         if let (Some(j), Op::Sin(o) | Op::Cos(o)) = (partner[i], op) {
             let t = format_ident!("t{}", i);
@@ -242,13 +241,6 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                     let l = lit(constant.abs(), &format!("a constant in {what}"))?;
                     parts.push((*constant < 0.0, l));
                 }
-                if dynamic[i] {
-                    // One addition less than terms, one for the constant, one product for
-                    // each group of a coefficient other than ±1.
-                    let scaled = groups.iter().filter(|g| terms[g[0]].1.abs() != 1.0).count();
-                    arithmetic +=
-                        terms.len().saturating_sub(1) + usize::from(*constant != 0.0) + scaled;
-                }
                 let (prefix, rhs) = chain::sum(&format_ident!("t{}", i), &parts);
                 stmts.extend(prefix);
                 rhs
@@ -268,11 +260,6 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 };
                 let n = factors(num, &mut uses)?;
                 let d = factors(den, &mut uses)?;
-                if dynamic[i] {
-                    arithmetic += n.len().saturating_sub(1)
-                        + d.len().saturating_sub(1)
-                        + usize::from(!d.is_empty());
-                }
                 let (prefix, rhs) = chain::product(&format_ident!("t{}", i), &n, &d);
                 stmts.extend(prefix);
                 rhs

@@ -123,6 +123,45 @@ impl Schedule {
         dynamic
     }
 
+    /// The additions, subtractions, multiplications and divisions left at run time, as
+    /// the emitter writes them: in a sum, one addition fewer than its terms, one for a
+    /// constant, and one product for each group of terms whose coefficient has the same
+    /// magnitude other than 1 (`k * (a + b − c)`, at most `max_group` terms to a group);
+    /// in a product, one multiplication fewer than its factors and one division.
+    pub fn arithmetic(&self, graph: &Graph, max_group: usize) -> usize {
+        let dynamic = self.dynamic(graph);
+        let mut total = 0;
+        for (op, &d) in self.ops.iter().zip(&dynamic) {
+            if !d {
+                continue;
+            }
+            total += match op {
+                Op::Sum { constant, terms } => {
+                    let mut sizes: Vec<(u64, usize)> = Vec::new();
+                    for (_, k) in terms {
+                        let mag = k.abs();
+                        if mag == 1.0 {
+                            continue;
+                        }
+                        match sizes.iter_mut().find(|(m, _)| *m == mag.to_bits()) {
+                            Some((_, n)) => *n += 1,
+                            None => sizes.push((mag.to_bits(), 1)),
+                        }
+                    }
+                    let scaled: usize = sizes.iter().map(|(_, n)| n.div_ceil(max_group)).sum();
+                    terms.len().saturating_sub(1) + usize::from(*constant != 0.0) + scaled
+                }
+                Op::Product { num, den } => {
+                    let n: usize = num.iter().map(|(_, e)| *e as usize).sum();
+                    let m: usize = den.iter().map(|(_, e)| *e as usize).sum();
+                    n.saturating_sub(1) + m.saturating_sub(1) + usize::from(m > 0)
+                }
+                Op::Sin(_) | Op::Cos(_) | Op::Sqrt(_) => 0,
+            };
+        }
+        total
+    }
+
     /// How many times each temporary is read (by operations and outputs).
     pub fn use_counts(&self) -> Vec<usize> {
         let mut uses = vec![0usize; self.ops.len()];
