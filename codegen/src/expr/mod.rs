@@ -345,6 +345,33 @@ impl Graph {
         self.intern(Node::Add(Num::new(c), ts))
     }
 
+    /// `Σ kᵢ·xᵢ` like [`Graph::sum_scaled`], but a sum among the items stays one term
+    /// instead of being merged into this one: `k₁ (a + b) + k₂ (c + d)` costs three
+    /// operations on the two sums, where the merged `k₁ a + k₁ b + k₂ c + k₂ d` would cost
+    /// those of both sums again. Constants and scaled single terms are still folded.
+    pub fn sum_grouped(&mut self, items: &[(NodeId, f64)]) -> NodeId {
+        let mut c = 0.0;
+        let mut terms: BTreeMap<NodeId, f64> = BTreeMap::new();
+        for &(id, k) in items {
+            if k == 0.0 {
+                continue;
+            }
+            if let Node::Const(v) = self.node(id) {
+                c += k * v.get();
+                continue;
+            }
+            let (kc, rest) = self.split_coeff(id);
+            *terms.entry(rest).or_insert(0.0) += k * kc;
+        }
+        terms.retain(|_, k| *k != 0.0);
+        if terms.len() <= 1 {
+            let items: Vec<(NodeId, f64)> = terms.into_iter().collect();
+            return self.sum_scaled(c, &items);
+        }
+        let ts: Box<[(NodeId, Num)]> = terms.into_iter().map(|(t, k)| (t, Num::new(k))).collect();
+        self.intern(Node::Add(Num::new(c), ts))
+    }
+
     /// Applies `k·r·sin²x + k·r·cos²x = k·r` inside a sum being built.
     fn pythagoras(&mut self, c: &mut f64, terms: &mut BTreeMap<NodeId, f64>) {
         let candidates: Vec<NodeId> = terms

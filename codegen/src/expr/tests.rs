@@ -170,3 +170,55 @@ fn infix_writes_every_form_and_survives_deep_nesting() {
     let text = g.infix(deep);
     assert!(text == format!("{}x{}", "sin(".repeat(100_000), ")".repeat(100_000)));
 }
+
+#[test]
+fn a_grouped_sum_keeps_its_sums_as_terms() {
+    let (mut g, vx, x, vy, y) = xy();
+    let (_, z) = g.add_var("z", VarKind::Coordinate(2), None);
+    let xy1 = g.add(x, y);
+    let yz = g.sub(y, z);
+    let c = g.constant(0.5);
+    let grouped = g.sum_grouped(&[(xy1, 3.0), (yz, -2.0), (c, 4.0)]);
+    let merged = g.sum_scaled(0.0, &[(xy1, 3.0), (yz, -2.0), (c, 4.0)]);
+    assert_ne!(grouped, merged);
+    match g.node(grouped) {
+        Node::Add(k, ts) => {
+            assert_eq!(k.get(), 2.0, "the constant folds");
+            let terms: Vec<(NodeId, f64)> = ts.iter().map(|&(t, k)| (t, k.get())).collect();
+            assert_eq!(terms, vec![(xy1, 3.0), (yz, -2.0)]);
+        }
+        other => panic!("not a sum: {other:?}"),
+    }
+    // 3(x + y) − 2(y − z) + 2 either way.
+    let mut vars = vec![0.0; 3];
+    vars[vx.index()] = 0.3;
+    vars[vy.index()] = -1.1;
+    vars[2] = 0.7;
+    assert!((g.eval(grouped, &vars) - g.eval(merged, &vars)).abs() < 1e-15);
+    // A scaled single term gives its coefficient to the sum; one term alone is itself.
+    let two_x = g.scale(2.0, x);
+    let six_x = g.sum_grouped(&[(two_x, 3.0)]);
+    assert_eq!(six_x, g.scale(6.0, x));
+    assert_eq!(g.sum_grouped(&[(xy1, 1.0)]), xy1);
+    assert_eq!(g.sum_grouped(&[(xy1, 1.0), (xy1, -1.0)]), g.zero());
+}
+
+#[test]
+fn arithmetic_counts_what_the_emitter_writes() {
+    let (mut g, _, x, _, y) = xy();
+    let (_, p) = g.add_var("p", VarKind::Parameter, Some(2.0));
+    // 2x + 2y + x·y² + 1: three terms (two additions), the constant (one), one product
+    // for the terms of coefficient 2; x·y·y two multiplications.
+    let xyy = g.product_of_powers(1.0, vec![(x, 1), (y, 2)]);
+    let s = g.sum_scaled(1.0, &[(x, 2.0), (y, 2.0), (xyy, 1.0)]);
+    assert_eq!(Schedule::new(&g, &[s]).arithmetic(&g, 64), 6);
+    // Two groups when a group may hold one term.
+    assert_eq!(Schedule::new(&g, &[s]).arithmetic(&g, 1), 7);
+    // Operations on parameters alone are folded by the compiler and not counted.
+    let pp = g.mul(p, p);
+    let q = g.add(pp, x);
+    assert_eq!(Schedule::new(&g, &[q]).arithmetic(&g, 64), 1);
+    // x / y: one division.
+    let d = g.div(x, y);
+    assert_eq!(Schedule::new(&g, &[d]).arithmetic(&g, 64), 1);
+}

@@ -189,8 +189,8 @@ impl Model {
                 let an: Vec<NodeId> = a.iter().map(|&x| g.var_node(x)).collect();
                 let zeros = vec![g.zero(); n];
                 (
-                    Some(tree.rnea_ordinary(g, &qd_nodes, &an)),
-                    Some(tree.rnea_ordinary(g, &qd_nodes, &zeros)),
+                    Some(tree.rnea_ordinary(g, &qd_nodes, &an, &[])),
+                    Some(tree.rnea_ordinary(g, &qd_nodes, &zeros, &self.mass)),
                 )
             }
             _ => (None, None),

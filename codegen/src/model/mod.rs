@@ -33,7 +33,16 @@ pub trait TreeMechanics: std::fmt::Debug + Send + Sync {
     ) -> Vec<NodeId>;
     /// The ordinary Newton–Euler inverse dynamics τ = M(q) a + C(q, q̇) q̇ + g(q), whose
     /// velocity product V ×* I V needs two inertia products per body instead of four.
-    fn rnea_ordinary(&self, g: &mut Graph, qd: &[NodeId], a: &[NodeId]) -> Vec<NodeId>;
+    /// `beside` are outputs scheduled in the same function (M beside the bias of forward
+    /// dynamics): where the pass can be built more than one way, the way chosen is the
+    /// cheaper together with them.
+    fn rnea_ordinary(
+        &self,
+        g: &mut Graph,
+        qd: &[NodeId],
+        a: &[NodeId],
+        beside: &[NodeId],
+    ) -> Vec<NodeId>;
     /// g(q): `from_potential` (the gradient ∂U/∂q) or the Newton–Euler pass at q̇ = 0 and
     /// q̈ = 0, whichever needs fewer run-time operations (the two are the same function).
     fn gravity(&self, g: &mut Graph, from_potential: Vec<NodeId>) -> Vec<NodeId>;

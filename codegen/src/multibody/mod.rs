@@ -2,6 +2,10 @@
 //! symbolic transforms.
 //!
 //! Each body's pose in its parent's frame is one symbolic transform, shared by every pass.
+//! Where a joint's origin turns about a coordinate axis by an angle that is not a right
+//! angle (a twist written 1.5708), the origin's rotation and the joint's are applied in
+//! turn rather than as their product, and each function is kept in whichever of the two
+//! forms has less run-time arithmetic (`factored`, `SpatialTree::leaner`).
 //! M(q) comes from composite inertias (the composite-rigid-body algorithm), C(q, q̇) in
 //! O(n²) work from composite inertias and composite velocity-product terms projected on the
 //! Jacobian columns, the fused τ(q, q̇, v, a) and the ordinary inverse dynamics from one
@@ -26,7 +30,8 @@ pub mod spatial;
 
 pub use spatial::SpatialTree;
 
-use crate::expr::{Graph, NodeId, VarKind};
+use crate::emit::MAX_CHAIN;
+use crate::expr::{Graph, NodeId, Schedule, VarKind};
 use crate::model::{Coordinate, CoordinateKind, Model};
 use crate::tree::{Mat3, RigidBodyTree, Vec3};
 use spatial::{Pose, SpatialInertia};
@@ -180,6 +185,45 @@ fn is_rotation(r: &Mat3) -> bool {
     })
 }
 
+/// Whether a revolute joint's rotation R₀ R_q (origin rotation `r0`, unit `axis`) is
+/// applied as its two factors in turn (see [`Pose::factors`]). Only a joint about a
+/// coordinate axis has a sparse R_q, and a signed permutation R₀ costs nothing either way;
+/// otherwise it depends on R₀. A twist about one coordinate axis by an angle other than a
+/// right angle (Rx(1.5708)) has four general entries, the product up to eight entries in
+/// sin q and cos q, and the factors are cheaper; a general R₀ is as dense as the product,
+/// and the product is cheaper. The two are costed on a generic vector (applied both ways,
+/// as motions and forces are) and a generic symmetric inertia, the vector four times to
+/// the inertia's once as in the passes over the tree; each function is then still built
+/// with the products too and the leaner kept (`SpatialTree::leaner`).
+fn factored(r0: &Mat3, axis: &Vec3) -> bool {
+    let unit = |x: f64| x == 0.0 || x == 1.0 || x == -1.0;
+    if axis.iter().filter(|&&x| x != 0.0).count() != 1 || r0.iter().flatten().all(|&x| unit(x)) {
+        return false;
+    }
+    let cost = |factors: bool| {
+        let mut g = Graph::new();
+        let var = |g: &mut Graph, name: &str| g.add_var(name, VarKind::Input, None).1;
+        let q = var(&mut g, "q");
+        let v = ["x", "y", "z"].map(|n| var(&mut g, n));
+        let i = ["xx", "xy", "xz", "yy", "yz", "zz"].map(|n| var(&mut g, n));
+        let ibar = [[i[0], i[1], i[2]], [i[1], i[3], i[4]], [i[2], i[4], i[5]]];
+        let rq = axis_rotation(&mut g, axis, q);
+        let pose = Pose {
+            r: num_mat_mul(&mut g, r0, &rq),
+            p: [g.zero(); 3],
+            factors: factors.then_some((*r0, rq)),
+        };
+        let forward = pose.rotate(&mut g, &v);
+        let back = pose.rotate_back(&mut g, &v);
+        let sym = pose.rotate_symmetric(&mut g, &ibar);
+        let count = |g: &Graph, out: &[NodeId]| Schedule::new(g, out).arithmetic(g, MAX_CHAIN);
+        let vectors = count(&g, &forward) + count(&g, &back);
+        let inertia = count(&g, &sym.concat());
+        2 * vectors + inertia
+    };
+    cost(true) < cost(false)
+}
+
 /// `A · B` for numeric `A` and symbolic `B`.
 fn num_mat_mul(g: &mut Graph, a: &Mat3, b: &M3) -> M3 {
     let mut out = [[g.zero(); 3]; 3];
@@ -246,6 +290,7 @@ fn body_frames(
             Pose {
                 r: num_mat_mul(g, &rotation, &rq),
                 p: t0,
+                factors: factored(&rotation, &axis).then_some((rotation, rq)),
             }
         } else {
             let a = num_vec(g, &axis);
@@ -262,6 +307,7 @@ fn body_frames(
             Pose {
                 r: r0,
                 p: add(g, &t0, &d),
+                factors: None,
             }
         };
         poses.push(pose);
@@ -274,7 +320,11 @@ fn body_frames(
             let o = num_vec(g, &fr.origin);
             let qo = mat_vec(g, &r, &o);
             let p = qo.map(|x| g.neg(x));
-            changes.push(Pose { r, p });
+            changes.push(Pose {
+                r,
+                p,
+                factors: None,
+            });
         }
         // h = m c, Ī = I_c + m(|c|² 1 − c cᵀ)
         let h = [g.mul(m, c[0]), g.mul(m, c[1]), g.mul(m, c[2])];
@@ -509,8 +559,12 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
     let described = described.map(|d| Box::new(tree_of(d, None)));
     let spatial = tree_of(built, described);
     // M by composite inertias, in whichever frames need fewer operations.
-    let own = spatial.mass_matrix(g);
-    let described = spatial.described.as_ref().map(|d| d.mass_matrix(g));
+    let build = |t: &SpatialTree, g: &mut Graph| t.mass_matrix(g);
+    let own = spatial.leaner(g, build, |m| m.clone());
+    let described = spatial
+        .described
+        .as_ref()
+        .map(|d| d.leaner(g, build, |m| m.clone()));
     let mass = frames::cheaper(g, own, described, |m| m.clone());
     let mass = spatial.coordinate_matrix(g, &mass);
     let n = tree.dof();

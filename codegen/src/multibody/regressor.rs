@@ -54,6 +54,21 @@ fn dot(g: &mut Graph, a: &Sv, b: &Sv) -> NodeId {
 }
 
 impl SpatialTree {
+    /// The linear form of the wrenches of the motion [`SpatialTree::kinematics`] gives
+    /// for the joint rates `[q̇, v, a]` (with gravity), in the coordinates.
+    fn motion_form(
+        &self,
+        g: &mut Graph,
+        [qd, v, a]: [&[NodeId]; 3],
+        unknown: &[bool],
+        columns: &[(usize, usize)],
+    ) -> LinearForm {
+        let xi = self.carried_axes(g);
+        let motion = self.kinematics(g, qd, v, a, true);
+        let form = self.inertial_form(g, &xi, &motion, unknown, columns);
+        self.coordinate_form(g, form)
+    }
+
     /// ξ_kj for every k and every j in the subtree of k (`None` elsewhere).
     fn carried_axes(&self, g: &mut Graph) -> Vec<Vec<Option<Sv>>> {
         let n = self.parent.len();
@@ -126,10 +141,16 @@ impl SpatialTree {
 impl TreeMechanics for SpatialTree {
     fn coriolis_columns(&self, g: &mut Graph, qd: &[NodeId]) -> Vec<Vec<NodeId>> {
         let xd = self.joint_rates(g, qd);
-        let own = SpatialTree::coriolis_columns(self, g, &xd);
-        let described = self.described.as_ref().map(|d| d.coriolis_columns(g, &xd));
-        let columns = cheaper(g, own, described, |c| c.concat());
-        self.coordinate_columns(g, columns)
+        let build = |t: &SpatialTree, g: &mut Graph| {
+            let columns = SpatialTree::coriolis_columns(t, g, &xd);
+            t.coordinate_columns(g, columns)
+        };
+        let own = self.leaner(g, build, |c| c.concat());
+        let described = self
+            .described
+            .as_ref()
+            .map(|d| d.leaner(g, build, |c| c.concat()));
+        cheaper(g, own, described, |c| c.concat())
     }
 
     fn rnea(
@@ -145,23 +166,30 @@ impl TreeMechanics for SpatialTree {
             self.joint_rates(g, v),
             self.joint_rates(g, a),
         );
-        let own = SpatialTree::rnea(self, g, &qd, &v, &a, with_gravity);
+        let build =
+            |t: &SpatialTree, g: &mut Graph| SpatialTree::rnea(t, g, &qd, &v, &a, with_gravity);
+        let own = self.leaner(g, build, |t| t.clone());
         let described = self
             .described
             .as_ref()
-            .map(|d| SpatialTree::rnea(d, g, &qd, &v, &a, with_gravity));
+            .map(|d| d.leaner(g, build, |t| t.clone()));
         let tau = cheaper(g, own, described, |t| t.clone());
         self.coordinate_forces(g, &tau)
     }
 
-    fn rnea_ordinary(&self, g: &mut Graph, qd: &[NodeId], a: &[NodeId]) -> Vec<NodeId> {
+    fn rnea_ordinary(
+        &self,
+        g: &mut Graph,
+        qd: &[NodeId],
+        a: &[NodeId],
+        beside: &[NodeId],
+    ) -> Vec<NodeId> {
         let (qd, a) = (self.joint_rates(g, qd), self.joint_rates(g, a));
-        let own = SpatialTree::rnea_ordinary(self, g, &qd, &a);
-        let described = self
-            .described
-            .as_ref()
-            .map(|d| SpatialTree::rnea_ordinary(d, g, &qd, &a));
-        let tau = cheaper(g, own, described, |t| t.clone());
+        let build = |t: &SpatialTree, g: &mut Graph| SpatialTree::rnea_ordinary(t, g, &qd, &a);
+        let with = |t: &Vec<NodeId>| [t.as_slice(), beside].concat();
+        let own = self.leaner(g, build, with);
+        let described = self.described.as_ref().map(|d| d.leaner(g, build, with));
+        let tau = cheaper(g, own, described, with);
         self.coordinate_forces(g, &tau)
     }
 
@@ -193,14 +221,11 @@ impl TreeMechanics for SpatialTree {
         if self.is_coupled() {
             return None;
         }
-        let own = SpatialTree::articulated(self, g, qd, u);
-        let described = self
-            .described
-            .as_ref()
-            .map(|d| SpatialTree::articulated(d, g, qd, u));
-        Some(cheaper(g, own, described, |(x, p)| {
-            [x.as_slice(), p].concat()
-        }))
+        let build = |t: &SpatialTree, g: &mut Graph| SpatialTree::articulated(t, g, qd, u);
+        let nodes = |(x, p): &(Vec<NodeId>, Vec<NodeId>)| [x.as_slice(), p].concat();
+        let own = self.leaner(g, build, nodes);
+        let described = self.described.as_ref().map(|d| d.leaner(g, build, nodes));
+        Some(cheaper(g, own, described, nodes))
     }
 
     fn standard_forms(
@@ -303,7 +328,6 @@ impl TreeMechanics for SpatialTree {
         }
         let (viscous, coulomb) = (model.viscous.clone(), model.coulomb.clone());
         let g = &mut model.graph;
-        let xi = self.carried_axes(g);
         let nodes = |g: &Graph, vars: &[VarId]| -> Vec<NodeId> {
             vars.iter().map(|&v| g.var_node(v)).collect()
         };
@@ -320,15 +344,17 @@ impl TreeMechanics for SpatialTree {
             self.joint_rates(g, &qdd),
         );
         let zeros = vec![g.zero(); n];
-        let motion = self.kinematics(g, &xd, &xv, &xa, true);
-        let phi = self.inertial_form(g, &xi, &motion, &unknown, &columns);
-        let phi = self.coordinate_form(g, phi);
-        let motion = self.kinematics(g, &xd, &xd, &xdd, true);
-        let y = self.inertial_form(g, &xi, &motion, &unknown, &columns);
-        let mut y = self.coordinate_form(g, y);
-        let motion = self.kinematics(g, &zeros, &zeros, &zeros, true);
-        let gravity = self.inertial_form(g, &xi, &motion, &unknown, &columns);
-        let gravity = self.coordinate_form(g, gravity);
+        let all = |f: &LinearForm| -> Vec<NodeId> {
+            f.nominal
+                .iter()
+                .chain(f.coeffs.iter().flatten())
+                .copied()
+                .collect()
+        };
+        let (u, c) = (&unknown, &columns);
+        let phi = self.leaner(g, |t, g| t.motion_form(g, [&xd, &xv, &xa], u, c), all);
+        let mut y = self.leaner(g, |t, g| t.motion_form(g, [&xd, &xd, &xdd], u, c), all);
+        let gravity = self.leaner(g, |t, g| t.motion_form(g, [&zeros; 3], u, c), all);
         // Friction: the coefficient of coordinate k's own parameters is q̇_k or sign(q̇_k);
         // the friction of coordinates whose body is known is nominal.
         let r = self.coordinates();

@@ -10,7 +10,9 @@
 //! [`SpatialTree::coriolis_columns`] builds the whole matrix from subtree composites.
 
 use super::{add, cross, dot, mat_mul, mat_t_vec, mat_vec, M3, V3};
+use crate::emit::MAX_CHAIN;
 use crate::expr::{Graph, NodeId, Schedule};
+use crate::tree::Mat3;
 
 /// A spatial motion or force vector: angular (or moment) part, linear (or force) part.
 #[derive(Clone, Copy, Debug)]
@@ -82,23 +84,62 @@ impl Sv {
 pub(crate) struct Pose {
     pub r: M3,
     pub p: V3,
+    /// `R = R₀ R_q` with a constant `R₀` that is not a right-angle rotation and the joint's
+    /// rotation `R_q` about a coordinate axis, when applying the two in turn is cheaper
+    /// than applying their product: a twist such as Rx(1.5708) between two joint axes
+    /// costs four products on a vector alone, but each entry of R₀ R_q in its rows would
+    /// be a product of sin q or cos q with it.
+    pub factors: Option<(Mat3, M3)>,
 }
 
 impl Pose {
+    /// `R v`.
+    pub fn rotate(&self, g: &mut Graph, v: &V3) -> V3 {
+        match &self.factors {
+            Some((r0, rq)) => {
+                let u = mat_vec(g, rq, v);
+                num_mat_vec(g, r0, &u)
+            }
+            None => mat_vec(g, &self.r, v),
+        }
+    }
+
+    /// `Rᵀ v`.
+    pub fn rotate_back(&self, g: &mut Graph, v: &V3) -> V3 {
+        match &self.factors {
+            Some((r0, rq)) => {
+                let u = num_mat_t_vec(g, r0, v);
+                mat_t_vec(g, rq, &u)
+            }
+            None => mat_t_vec(g, &self.r, v),
+        }
+    }
+
+    /// `R Ī Rᵀ` for a symmetric `Ī` (both triangles filled).
+    pub fn rotate_symmetric(&self, g: &mut Graph, ibar: &M3) -> M3 {
+        match &self.factors {
+            Some((r0, rq)) => {
+                let j = sandwich(g, rq, ibar);
+                num_sandwich(g, r0, &j)
+            }
+            None => sandwich(g, &self.r, ibar),
+        }
+    }
+
     /// A parent-frame motion vector in body coordinates: `[Rᵀω; Rᵀ(v + ω × p)]`.
     pub fn motion_to_body(&self, g: &mut Graph, m: &Sv) -> Sv {
-        let w = mat_t_vec(g, &self.r, &m.w);
+        let w = self.rotate_back(g, &m.w);
         let wp = cross(g, &m.w, &self.p);
         let vp = add(g, &m.l, &wp);
         Sv {
             w,
-            l: mat_t_vec(g, &self.r, &vp),
+            l: self.rotate_back(g, &vp),
         }
     }
     /// A body-frame force in parent coordinates: `[R n + p × R f; R f]`.
     pub fn force_to_parent(&self, g: &mut Graph, f: &Sv) -> Sv {
-        let rf = mat_vec(g, &self.r, &f.l);
-        let rn = mat_vec(g, &self.r, &f.w);
+        let rf = self.rotate(g, &f.l);
+        let rn = self.rotate(g, &f.w);
         let pf = cross(g, &self.p, &rf);
         Sv {
             w: add(g, &rn, &pf),
@@ -147,19 +188,18 @@ impl SpatialInertia {
         if self.zero {
             return *self;
         }
-        let (r, p) = (&pose.r, &pose.p);
-        let rh = mat_vec(g, r, &self.h);
+        let p = &pose.p;
+        let rh = pose.rotate(g, &self.h);
         let mp = p.map(|x| g.mul(self.m, x));
         let h = add(g, &rh, &mp);
-        let ri = mat_mul(g, r, &self.ibar);
+        let rir = pose.rotate_symmetric(g, &self.ibar);
         let rp = dot(g, &rh, p);
         let pp = dot(g, p, p);
         let mpp = g.mul(self.m, pp);
         let mut ibar = [[g.zero(); 3]; 3];
         for a in 0..3 {
             for b in a..3 {
-                let mut terms: Vec<(NodeId, f64)> =
-                    (0..3).map(|k| (g.mul(ri[a][k], r[b][k]), 1.0)).collect();
+                let mut terms: Vec<(NodeId, f64)> = vec![(rir[a][b], 1.0)];
                 let rapb = g.mul(rh[a], p[b]);
                 let parb = g.mul(p[a], rh[b]);
                 let papb = g.mul(p[a], p[b]);
@@ -295,6 +335,35 @@ pub(crate) struct BodyData {
 }
 
 impl SpatialTree {
+    /// `build` on this tree and, when some of its joint rotations are applied as two factors
+    /// (see [`Pose::factors`]), also on the same tree with their products: the result whose
+    /// schedule has less run-time arithmetic, the products' on a tie. Which is leaner
+    /// depends on what the function does with the rotations and on what the products
+    /// share with the rest of it.
+    pub(crate) fn leaner<T>(
+        &self,
+        g: &mut Graph,
+        build: impl Fn(&SpatialTree, &mut Graph) -> T,
+        nodes: impl Fn(&T) -> Vec<NodeId>,
+    ) -> T {
+        let factored = build(self, g);
+        if self.pose.iter().all(|p| p.factors.is_none()) {
+            return factored;
+        }
+        let mut products = self.clone();
+        products.described = None;
+        for p in &mut products.pose {
+            p.factors = None;
+        }
+        let plain = build(&products, g);
+        let cost = |g: &Graph, x: &T| Schedule::new(g, &nodes(x)).arithmetic(g, MAX_CHAIN);
+        if cost(g, &factored) < cost(g, &plain) {
+            factored
+        } else {
+            plain
+        }
+    }
+
     /// The forward pass: every body's velocity V = J q̇, reference velocity W = J v and
     /// acceleration A = J a + J̇(q̇) v (minus gravity when `with_gravity`), in body
     /// coordinates.
@@ -580,4 +649,58 @@ fn dot6(g: &mut Graph, x: &Sv, f: &Sv) -> NodeId {
         .map(|(a, b)| g.mul(a, b))
         .collect();
     g.sum(terms)
+}
+
+/// `R Ī Rᵀ` for a symbolic rotation `R` and a symmetric `Ī`, as `(R Ī) Rᵀ`.
+fn sandwich(g: &mut Graph, r: &M3, ibar: &M3) -> M3 {
+    let ri = mat_mul(g, r, ibar);
+    let mut out = [[g.zero(); 3]; 3];
+    for a in 0..3 {
+        for b in a..3 {
+            let t: Vec<NodeId> = (0..3).map(|k| g.mul(ri[a][k], r[b][k])).collect();
+            out[a][b] = g.sum(t);
+            out[b][a] = out[a][b];
+        }
+    }
+    out
+}
+
+/// `R v` for a numeric `R`.
+fn num_mat_vec(g: &mut Graph, r: &Mat3, v: &V3) -> V3 {
+    [0, 1, 2].map(|a| {
+        let t: Vec<(NodeId, f64)> = (0..3).map(|k| (v[k], r[a][k])).collect();
+        g.sum_grouped(&t)
+    })
+}
+
+/// `Rᵀ v` for a numeric `R`.
+fn num_mat_t_vec(g: &mut Graph, r: &Mat3, v: &V3) -> V3 {
+    [0, 1, 2].map(|a| {
+        let t: Vec<(NodeId, f64)> = (0..3).map(|k| (v[k], r[k][a])).collect();
+        g.sum_grouped(&t)
+    })
+}
+
+/// `R J Rᵀ` for a numeric `R` and a symmetric `J`: each entry one sum of the six distinct
+/// entries of `J` with constant coefficients.
+fn num_sandwich(g: &mut Graph, r: &Mat3, j: &M3) -> M3 {
+    let mut out = [[g.zero(); 3]; 3];
+    for a in 0..3 {
+        for b in a..3 {
+            let mut t: Vec<(NodeId, f64)> = Vec::with_capacity(6);
+            for k in 0..3 {
+                for l in k..3 {
+                    let w = if k == l {
+                        r[a][k] * r[b][k]
+                    } else {
+                        r[a][k] * r[b][l] + r[a][l] * r[b][k]
+                    };
+                    t.push((j[k][l], w));
+                }
+            }
+            out[a][b] = g.sum_grouped(&t);
+            out[b][a] = out[a][b];
+        }
+    }
+    out
 }
