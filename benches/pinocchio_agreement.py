@@ -48,7 +48,10 @@ def eldyn_eval(exe, path, q=None, qd=None, qdd=None):
             args += [flag, ",".join(repr(float(x)) for x in v)]
     r = subprocess.run(args, capture_output=True, text=True)
     if r.returncode != 0:
-        return None, r.stderr.strip().splitlines()[0] if r.stderr.strip() else "failed"
+        # The error, not a warning printed before it (a coordinate that moves no mass).
+        lines = r.stderr.strip().splitlines()
+        errors = [line for line in lines if line.startswith("error")]
+        return None, (errors or lines or ["failed"])[0]
     return json.loads(r.stdout), None
 
 
