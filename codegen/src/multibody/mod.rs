@@ -191,35 +191,45 @@ fn is_rotation(r: &Mat3) -> bool {
 /// otherwise it depends on R₀. A twist about one coordinate axis by an angle other than a
 /// right angle (Rx(1.5708)) has four general entries, the product up to eight entries in
 /// sin q and cos q, and the factors are cheaper; a general R₀ is as dense as the product,
-/// and the product is cheaper. The two are costed on a generic vector (applied both ways,
-/// as motions and forces are) and a generic symmetric inertia, the vector four times to
-/// the inertia's once as in the passes over the tree; each function is then still built
-/// with the products too and the leaner kept (`SpatialTree::leaner`).
+/// and the product is cheaper once its entries are formed. The two are costed on two
+/// generic vectors, each carried both ways as motions and forces are, and a generic
+/// symmetric inertia, about the proportion of the passes over the tree; each function is
+/// then still built with the products too and the leaner kept (`SpatialTree::leaner`).
 fn factored(r0: &Mat3, axis: &Vec3) -> bool {
+    factorable(r0, axis) && factors_are_cheaper(r0, axis)
+}
+
+/// A joint about a coordinate axis through an origin rotation that is not a signed
+/// permutation: the rotations [`SpatialTree::leaner`] also builds factored and not.
+fn factorable(r0: &Mat3, axis: &Vec3) -> bool {
     let unit = |x: f64| x == 0.0 || x == 1.0 || x == -1.0;
-    if axis.iter().filter(|&&x| x != 0.0).count() != 1 || r0.iter().flatten().all(|&x| unit(x)) {
-        return false;
-    }
+    axis.iter().filter(|&&x| x != 0.0).count() == 1 && !r0.iter().flatten().all(|&x| unit(x))
+}
+
+fn factors_are_cheaper(r0: &Mat3, axis: &Vec3) -> bool {
     let cost = |factors: bool| {
         let mut g = Graph::new();
-        let var = |g: &mut Graph, name: &str| g.add_var(name, VarKind::Input, None).1;
-        let q = var(&mut g, "q");
-        let v = ["x", "y", "z"].map(|n| var(&mut g, n));
-        let i = ["xx", "xy", "xz", "yy", "yz", "zz"].map(|n| var(&mut g, n));
+        let mut var = |name: &str| g.add_var(name, VarKind::Input, None).1;
+        let q = var("q");
+        let u = ["ux", "uy", "uz"].map(&mut var);
+        let v = ["vx", "vy", "vz"].map(&mut var);
+        let i = ["xx", "xy", "xz", "yy", "yz", "zz"].map(&mut var);
         let ibar = [[i[0], i[1], i[2]], [i[1], i[3], i[4]], [i[2], i[4], i[5]]];
         let rq = axis_rotation(&mut g, axis, q);
         let pose = Pose {
             r: num_mat_mul(&mut g, r0, &rq),
             p: [g.zero(); 3],
             factors: factors.then_some((*r0, rq)),
+            factorable: None,
         };
-        let forward = pose.rotate(&mut g, &v);
-        let back = pose.rotate_back(&mut g, &v);
-        let sym = pose.rotate_symmetric(&mut g, &ibar);
-        let count = |g: &Graph, out: &[NodeId]| Schedule::new(g, out).arithmetic(g, MAX_CHAIN);
-        let vectors = count(&g, &forward) + count(&g, &back);
-        let inertia = count(&g, &sym.concat());
-        2 * vectors + inertia
+        // Entries of the product that are sums are formed once for all that use them.
+        let mut out = Vec::new();
+        for x in [&u, &v] {
+            out.extend(pose.rotate(&mut g, x));
+            out.extend(pose.rotate_back(&mut g, x));
+        }
+        out.extend(pose.rotate_symmetric(&mut g, &ibar).concat());
+        Schedule::new(&g, &out).arithmetic(&g, MAX_CHAIN)
     };
     cost(true) < cost(false)
 }
@@ -287,10 +297,12 @@ fn body_frames(
         let t0 = num_vec(g, &translation);
         let pose = if body.joint.kind.is_rotational() {
             let rq = axis_rotation(g, &axis, angle);
+            let cheaper = factored(&rotation, &axis);
             Pose {
                 r: num_mat_mul(g, &rotation, &rq),
                 p: t0,
-                factors: factored(&rotation, &axis).then_some((rotation, rq)),
+                factors: cheaper.then_some((rotation, rq)),
+                factorable: factorable(&rotation, &axis).then_some((rotation, rq)),
             }
         } else {
             let a = num_vec(g, &axis);
@@ -308,6 +320,7 @@ fn body_frames(
                 r: r0,
                 p: add(g, &t0, &d),
                 factors: None,
+                factorable: None,
             }
         };
         poses.push(pose);
@@ -324,6 +337,7 @@ fn body_frames(
                 r,
                 p,
                 factors: None,
+                factorable: None,
             });
         }
         // h = m c, Ī = I_c + m(|c|² 1 − c cᵀ)
@@ -648,6 +662,39 @@ mod tests {
             let r = rpy_to_matrix(rpy);
             assert_eq!(snap_rotation(&r), r, "{rpy:?}");
         }
+    }
+
+    /// A twist about x by 1.5708 rad is applied before the joint's rotation; a right-angle
+    /// origin, a general rotation and a joint axis off the coordinate axes keep the
+    /// product.
+    #[test]
+    fn only_a_twist_about_a_coordinate_axis_is_factored() {
+        let z = [0.0, 0.0, 1.0];
+        for rpy in [
+            [1.5708, 0.0, 0.0],
+            [-1.5708, 0.0, 0.0],
+            [3.1416, 0.0, 0.0],
+            [0.0, 0.3, 0.0],
+        ] {
+            assert!(super::factored(&rpy_to_matrix(rpy), &z), "{rpy:?}");
+        }
+        assert!(super::factored(
+            &rpy_to_matrix([0.0, 0.0, 0.2]),
+            &[-1.0, 0.0, 0.0]
+        ));
+        // About the joint's own axis, the product is one rotation by q − 0.2.
+        assert!(!super::factored(
+            &rpy_to_matrix([0.2, 0.0, 0.0]),
+            &[-1.0, 0.0, 0.0]
+        ));
+        let right = snap_rotation(&rpy_to_matrix([1.57079632679, 0.0, 3.14159265359]));
+        assert!(!super::factored(&right, &z));
+        assert!(!super::factored(&rpy_to_matrix([0.0; 3]), &z));
+        assert!(!super::factored(&rpy_to_matrix([0.3, 0.2, 0.1]), &z));
+        assert!(!super::factored(
+            &rpy_to_matrix([1.5708, 0.0, 0.0]),
+            &[0.6, 0.8, 0.0]
+        ));
     }
 
     /// Three right angles rounded to four decimals: the entries of 1.35e-11, products of

@@ -11,7 +11,8 @@
 
 use super::frames::cheaper;
 use super::spatial::{SpatialInertia, SpatialTree, Sv};
-use crate::expr::{Graph, NodeId, VarId};
+use crate::emit::MAX_CHAIN;
+use crate::expr::{Graph, NodeId, Schedule, VarId};
 use crate::model::{
     LinearForm, Model, StandardForms, StandardParameter, TreeMechanics, TreeRequest,
 };
@@ -196,6 +197,16 @@ impl TreeMechanics for SpatialTree {
     fn gravity(&self, g: &mut Graph, from_potential: Vec<NodeId>) -> Vec<NodeId> {
         let zeros = vec![g.zero(); self.coordinates()];
         let newton_euler = TreeMechanics::rnea(self, g, &zeros, &zeros, &zeros, true);
+        // Factored rotations trade operations for arithmetic; where the pass may use them,
+        // the two are compared by the arithmetic they leave.
+        let factorable = |t: &SpatialTree| t.pose.iter().any(|p| p.factorable.is_some());
+        if factorable(self) || self.described.as_deref().is_some_and(factorable) {
+            let cost = |g: &Graph, t: &[NodeId]| Schedule::new(g, t).arithmetic(g, MAX_CHAIN);
+            if cost(g, &from_potential) <= cost(g, &newton_euler) {
+                return from_potential;
+            }
+            return newton_euler;
+        }
         cheaper(g, newton_euler, Some(from_potential), |t| t.clone())
     }
 

@@ -90,6 +90,10 @@ pub(crate) struct Pose {
     /// costs four products on a vector alone, but each entry of R₀ R_q in its rows would
     /// be a product of sin q or cos q with it.
     pub factors: Option<(Mat3, M3)>,
+    /// The factors of a joint rotation about a coordinate axis through an origin rotation
+    /// that is not a right-angle one, applied or not: [`SpatialTree::leaner`] also builds
+    /// each function with all of them applied and with none.
+    pub factorable: Option<(Mat3, M3)>,
 }
 
 impl Pose {
@@ -335,33 +339,50 @@ pub(crate) struct BodyData {
 }
 
 impl SpatialTree {
-    /// `build` on this tree and, when some of its joint rotations are applied as two factors
-    /// (see [`Pose::factors`]), also on the same tree with their products: the result whose
-    /// schedule has less run-time arithmetic, the products' on a tie. Which is leaner
-    /// depends on what the function does with the rotations and on what the products
-    /// share with the rest of it.
+    /// `build` on this tree as built (each joint rotation that can be factored applied as
+    /// its factors where that is the cheaper on a generic vector and inertia, see
+    /// [`Pose::factors`]), and also with every one of them factored and with none: the
+    /// result whose schedule has less run-time arithmetic, on a tie none before as built
+    /// before all. Which is leaner depends on the function (what it carries through the
+    /// rotations, what the entries of a product share with the rest of it), so a rotation
+    /// that is dense as a product may still pay as factors in one function and not another.
     pub(crate) fn leaner<T>(
         &self,
         g: &mut Graph,
         build: impl Fn(&SpatialTree, &mut Graph) -> T,
         nodes: impl Fn(&T) -> Vec<NodeId>,
     ) -> T {
-        let factored = build(self, g);
-        if self.pose.iter().all(|p| p.factors.is_none()) {
-            return factored;
+        // Every factorable rotation applied (`all`) or none.
+        let variant = |all: bool| {
+            let mut t = self.clone();
+            t.described = None;
+            for p in &mut t.pose {
+                p.factors = if all { p.factorable } else { None };
+            }
+            t
+        };
+        if self.pose.iter().all(|p| p.factorable.is_none()) {
+            return build(self, g);
         }
-        let mut products = self.clone();
-        products.described = None;
-        for p in &mut products.pose {
-            p.factors = None;
+        let applied = self.pose.iter().any(|p| p.factors.is_some());
+        let withheld = self
+            .pose
+            .iter()
+            .any(|p| p.factorable.is_some() && p.factors.is_none());
+        let mut candidates = Vec::new();
+        if applied {
+            candidates.push(build(&variant(false), g));
         }
-        let plain = build(&products, g);
+        candidates.push(build(self, g));
+        if withheld {
+            candidates.push(build(&variant(true), g));
+        }
         let cost = |g: &Graph, x: &T| Schedule::new(g, &nodes(x)).arithmetic(g, MAX_CHAIN);
-        if cost(g, &factored) < cost(g, &plain) {
-            factored
-        } else {
-            plain
-        }
+        let costs: Vec<usize> = candidates.iter().map(|c| cost(g, c)).collect();
+        let best = (0..candidates.len())
+            .min_by_key(|&k| costs[k])
+            .expect("one candidate");
+        candidates.swap_remove(best)
     }
 
     /// The forward pass: every body's velocity V = J q̇, reference velocity W = J v and
