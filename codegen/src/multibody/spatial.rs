@@ -85,10 +85,10 @@ pub(crate) struct Pose {
     pub r: M3,
     pub p: V3,
     /// `R = R₀ R_q` with a constant `R₀` that is not a right-angle rotation and the joint's
-    /// rotation `R_q` about a coordinate axis, when applying the two in turn is cheaper
-    /// than applying their product: a twist such as Rx(1.5708) between two joint axes
-    /// costs four products on a vector alone, but each entry of R₀ R_q in its rows would
-    /// be a product of sin q or cos q with it.
+    /// rotation `R_q` about a coordinate axis, when the two are applied in turn rather
+    /// than their product: a twist such as Rx(1.5708) between two joint axes costs four
+    /// products on a vector alone, where each entry of R₀ R_q in its rows would be a
+    /// product of sin q or cos q with it.
     pub factors: Option<(Mat3, M3)>,
     /// The factors of a joint rotation about a coordinate axis through an origin rotation
     /// that is not a right-angle one, applied or not: [`SpatialTree::leaner`] also builds
