@@ -28,6 +28,12 @@ pub(super) fn runtime_ops(g: &Graph, outputs: &[NodeId]) -> usize {
     dynamic.iter().filter(|d| **d).count()
 }
 
+/// The run-time arithmetic of the schedule of `outputs`, as the emitter writes it (see
+/// [`Schedule::arithmetic`]).
+pub(super) fn runtime_arithmetic(g: &Graph, outputs: &[NodeId]) -> usize {
+    Schedule::new(g, outputs).arithmetic(g, crate::emit::MAX_CHAIN)
+}
+
 /// Of the same outputs in the chosen frames (`chosen`) and in the description's
 /// (`described`), the one with fewer run-time operations (the description's on a tie).
 pub(super) fn cheaper<T>(

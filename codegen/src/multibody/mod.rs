@@ -30,8 +30,7 @@ pub mod spatial;
 
 pub use spatial::SpatialTree;
 
-use crate::emit::MAX_CHAIN;
-use crate::expr::{Graph, NodeId, Schedule, VarKind};
+use crate::expr::{Graph, NodeId, VarKind};
 use crate::model::{Coordinate, CoordinateKind, Model};
 use crate::tree::{Mat3, RigidBodyTree, Vec3};
 use spatial::{Pose, SpatialInertia};
@@ -229,7 +228,7 @@ fn factors_are_cheaper(r0: &Mat3, axis: &Vec3) -> bool {
             out.extend(pose.rotate_back(&mut g, x));
         }
         out.extend(pose.rotate_symmetric(&mut g, &ibar).concat());
-        Schedule::new(&g, &out).arithmetic(&g, MAX_CHAIN)
+        frames::runtime_arithmetic(&g, &out)
     };
     cost(true) < cost(false)
 }

@@ -9,10 +9,9 @@
 //! motions, one of axes, and a dot product per entry, without carrying parameter forces
 //! up the tree.
 
-use super::frames::cheaper;
+use super::frames::{cheaper, runtime_arithmetic};
 use super::spatial::{SpatialInertia, SpatialTree, Sv};
-use crate::emit::MAX_CHAIN;
-use crate::expr::{Graph, NodeId, Schedule, VarId};
+use crate::expr::{Graph, NodeId, VarId};
 use crate::model::{
     LinearForm, Model, StandardForms, StandardParameter, TreeMechanics, TreeRequest,
 };
@@ -199,15 +198,19 @@ impl TreeMechanics for SpatialTree {
         let newton_euler = TreeMechanics::rnea(self, g, &zeros, &zeros, &zeros, true);
         // Factored rotations trade operations for arithmetic; where the pass may use them,
         // the two are compared by the arithmetic they leave.
-        let factorable = |t: &SpatialTree| t.pose.iter().any(|p| p.factorable.is_some());
-        if factorable(self) || self.described.as_deref().is_some_and(factorable) {
-            let cost = |g: &Graph, t: &[NodeId]| Schedule::new(g, t).arithmetic(g, MAX_CHAIN);
-            if cost(g, &from_potential) <= cost(g, &newton_euler) {
-                return from_potential;
-            }
-            return newton_euler;
+        let factorable = self.factorable()
+            || self
+                .described
+                .as_deref()
+                .is_some_and(SpatialTree::factorable);
+        if !factorable {
+            return cheaper(g, newton_euler, Some(from_potential), |t| t.clone());
         }
-        cheaper(g, newton_euler, Some(from_potential), |t| t.clone())
+        if runtime_arithmetic(g, &from_potential) <= runtime_arithmetic(g, &newton_euler) {
+            from_potential
+        } else {
+            newton_euler
+        }
     }
 
     fn rotational_inertias(&self) -> Option<Vec<crate::model::BodyInertia>> {

@@ -9,8 +9,8 @@
 //! [`SpatialTree::rnea_ordinary`] evaluates with the cheaper velocity product V ×* I V, and
 //! [`SpatialTree::coriolis_columns`] builds the whole matrix from subtree composites.
 
+use super::frames::runtime_arithmetic;
 use super::{add, cross, dot, mat_mul, mat_t_vec, mat_vec, M3, V3};
-use crate::emit::MAX_CHAIN;
 use crate::expr::{Graph, NodeId, Schedule};
 use crate::tree::Mat3;
 
@@ -339,6 +339,11 @@ pub(crate) struct BodyData {
 }
 
 impl SpatialTree {
+    /// Whether some joint rotation can be applied as two factors ([`Pose::factorable`]).
+    pub(crate) fn factorable(&self) -> bool {
+        self.pose.iter().any(|p| p.factorable.is_some())
+    }
+
     /// `build` on this tree as built (each joint rotation that can be factored applied as
     /// its factors where that is the cheaper on a generic vector and inertia, see
     /// [`Pose::factors`]), and also with every one of them factored and with none: the
@@ -361,7 +366,7 @@ impl SpatialTree {
             }
             t
         };
-        if self.pose.iter().all(|p| p.factorable.is_none()) {
+        if !self.factorable() {
             return build(self, g);
         }
         let applied = self.pose.iter().any(|p| p.factors.is_some());
@@ -377,8 +382,10 @@ impl SpatialTree {
         if withheld {
             candidates.push(build(&variant(true), g));
         }
-        let cost = |g: &Graph, x: &T| Schedule::new(g, &nodes(x)).arithmetic(g, MAX_CHAIN);
-        let costs: Vec<usize> = candidates.iter().map(|c| cost(g, c)).collect();
+        let costs: Vec<usize> = candidates
+            .iter()
+            .map(|c| runtime_arithmetic(g, &nodes(c)))
+            .collect();
         let best = (0..candidates.len())
             .min_by_key(|&k| costs[k])
             .expect("one candidate");
