@@ -131,3 +131,29 @@ fn twists_of_a_rounded_right_angle_cost_a_fraction_more_than_exact_ones() {
     }
     agrees_with_the_reference(&rounded, 1e-9);
 }
+
+/// The module of that arm as written (its twists general angles, the shape of Kinova's
+/// Gen3) stays inside the 500 KB budget of a seven-joint module: the operations on
+/// parameters alone are written once for the module, and the recurring entries of Rx(α)
+/// are named (578 KB before either, as the Gen3's own module).
+#[test]
+fn a_twisted_seven_joint_module_is_under_500_kb() {
+    let rounded = twisted_arm("1.5708", "3.1416");
+    let module = || {
+        let mut model =
+            eldyn_codegen::load_str(&rounded, Path::new("arm.urdf"), "arm.urdf").unwrap();
+        eldyn_codegen::emit_module(&mut model).unwrap()
+    };
+    let text = module();
+    assert_eq!(text, module(), "two runs differ");
+    assert!(text.len() < 500_000, "{} bytes", text.len());
+    // The named entries of Rx(1.5708): sin α (as the rotation reads it) and cos α.
+    for entry in ["0.9999999999932537;", "0.000003673205103346574;"] {
+        assert!(
+            text.lines()
+                .any(|l| l.starts_with("const K") && l.ends_with(entry)),
+            "{entry} is not named"
+        );
+    }
+    eprintln!("{} bytes", text.len());
+}

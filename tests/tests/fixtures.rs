@@ -37,6 +37,9 @@
 //! | math import of sin, cos and sqrt / of no function | `exotic.toml` / `chain4.toml` |
 //! | Christoffel matrices emitted (Lagrangian) / provided by the trait (trees) | `exotic.toml` / `xarm7_friction.urdf` |
 //! | sums and products longer than `MAX_CHAIN`, split into statements (numerator and denominator) | `chain4.toml` |
+//! | operations on the parameters alone as module constants `K…`, read by every function, returned as entries of M | `xarm7_friction.urdf`, `skew_tree.urdf`, `dense12.toml` |
+//! | long literals that recur (entries of a rotation by a general angle) named among the `K…` | `xarm7_friction.urdf` |
+//! | `kinetic_energy` on the matrix of `mass_matrix`: symmetric, with the zero entries left out / not symmetric / longer than `MAX_CHAIN`, split / no coordinate | `xarm7_friction.urdf`, `three_finger_hand.urdf` / `explicit_arm.toml` / `dense12.toml` / `all_fixed.urdf` |
 //! | terms sharing a coefficient, `k * (a − b + …)`, in groups of at most `MAX_CHAIN` | `chain4.toml` (∂U/∂x2) |
 //! | `BOUNDS` with certified values / unbounded values and an infinite domain / no `BOUNDS` | `slider1.urdf`, `scara.dh.toml` / `exotic.toml` / `xarm7_friction.urdf`, `chain4.toml` |
 //! | parameter names colliding as constants (`N`, `n`), coordinates named like temporaries (`t1`, `a2`) | `exotic.toml` |
@@ -71,6 +74,7 @@ fn text(module: &str) -> &'static str {
         "pendulum_mgl98" => include_str!(concat!(env!("OUT_DIR"), "/pendulum_mgl98.rs")),
         "mimic_gripper" => include_str!(concat!(env!("OUT_DIR"), "/mimic_gripper.rs")),
         "all_fixed" => include_str!(concat!(env!("OUT_DIR"), "/all_fixed.rs")),
+        "dense12" => include_str!(concat!(env!("OUT_DIR"), "/dense12.rs")),
         other => panic!("no fixture module {other}"),
     }
 }
@@ -86,6 +90,26 @@ fn continues_chain(text: &str, op: &str) -> bool {
             return false;
         };
         name.starts_with('t') && rhs.starts_with(&format!("{name} {op} "))
+    })
+}
+
+/// The first statement `let tK = …;` whose right-hand side reads no local (every name in it
+/// a constant).
+fn constants_alone(text: &str) -> Option<String> {
+    text.split(';').find_map(|stmt| {
+        let (lhs, rhs) = stmt.trim().strip_prefix("let t")?.split_once(" = ")?;
+        if !lhs.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
+        let names: Vec<&str> = rhs
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic()))
+            .collect();
+        let alone = !names.is_empty()
+            && names
+                .iter()
+                .all(|w| !w.bytes().any(|b| b.is_ascii_lowercase()));
+        alone.then(|| stmt.trim().to_string())
     })
 }
 
@@ -149,7 +173,7 @@ fn emitted_text_covers_every_feature() {
         "use ::eldyn_runtime::math::{sin, cos, sqrt, signum0, sin_cos};",
     );
     has("exotic", "let (t1, t2) = sin_cos(t0);");
-    has("exotic", "let (t11, t5) = sin_cos(t1_);");
+    has("exotic", "let (t6, t5) = sin_cos(t1_);");
     has("exotic", "let t1 = sin(t1_);");
     has("exotic", "let t0 = cos(t1_);");
     // Linear parameterization: trees with friction columns, Lagrangian, explicit form with
@@ -186,6 +210,41 @@ fn emitted_text_covers_every_feature() {
     lacks("chain4", "fn inverse_dynamics(");
     has("chain4", "pub const OPERATIONS: &[(&str, usize)]");
     has("chain4", "pub const ARITHMETIC: &[(&str, usize)]");
+    // Operations on the parameter constants alone are module constants, written once and
+    // read by every function; no `let` of a tree module computes one. Long literals that
+    // recur (the entries of a general rotation) are named.
+    for module in ["xarm7_friction", "skew_tree"] {
+        has(module, "\nconst K0: f64 = ");
+        if let Some(s) = constants_alone(text(module)) {
+            panic!("{module} computes `{s}` in a function");
+        }
+    }
+    assert!(
+        text("xarm7_friction").lines().any(|l| {
+            l.strip_prefix("const K")
+                .and_then(|r| r.split_once(": f64 = "))
+                .is_some_and(|(_, v)| {
+                    v.len() > 18 && v.trim_end_matches(';').parse::<f64>().is_ok()
+                })
+        }),
+        "xarm7_friction names no recurring literal"
+    );
+    has(
+        "dense12",
+        "[t1, K3, K4, K5, K6, K7, K8, K9, K10, K0, K1, K2],",
+    );
+    // The kinetic energy reads the matrix `mass_matrix` returns, split past MAX_CHAIN terms.
+    has("xarm7_friction", "let m = self.mass_matrix(q);");
+    has("dense12", "let m = self.mass_matrix(q);");
+    has("dense12", "        t0 + m[(11, 8)] * x12_dot * x9_dot");
+    has(
+        "explicit_arm",
+        "* (m[(0, 0)] * q1_dot * q1_dot + m[(0, 1)] * q1_dot * q2_dot",
+    );
+    has(
+        "all_fixed",
+        "fn kinetic_energy(&self, _q: &SVector<f64, N>, _qd: &SVector<f64, N>) -> f64 {",
+    );
     // Christoffel matrices.
     has("exotic", "fn christoffel(");
     lacks("xarm7_friction", "fn christoffel(");

@@ -155,7 +155,8 @@ fn every_module_lists_the_functions_it_defines() {
 /// the emitter's own count. A statement folds when every name it reads is a constant
 /// (upper case) or a temporary that folds; binary operators stand between spaces, a unary
 /// minus does not. Joint friction, added to the inverse dynamics as `self.friction(qd)`,
-/// is a function of its own and counted in neither.
+/// is a function of its own and counted in neither; `mass_matrix`, which `kinetic_energy`
+/// calls for the matrix of its quadratic form, is counted with it.
 fn arithmetic_in_text(text: &str, name: &str) -> usize {
     let start = text
         .find(&format!("\n    fn {name}("))
@@ -170,6 +171,9 @@ fn arithmetic_in_text(text: &str, name: &str) -> usize {
     let body = body.replace(" + self.friction(qd)", "");
     let mut folded = std::collections::BTreeSet::new();
     let mut count = 0;
+    if body.contains("= self.mass_matrix(q);") {
+        count += arithmetic_in_text(text, "mass_matrix");
+    }
     for stmt in body.split(';') {
         let stmt = stmt.trim();
         let (lhs, rhs) = match stmt.strip_prefix("let ").and_then(|s| s.split_once(" = ")) {

@@ -12,8 +12,10 @@ use crate::diag::Diagnostic;
 use crate::expr::{Graph, NodeId, Op, Operand, Schedule, VarId, VarKind};
 use crate::model::{CoordinateKind, Dynamics, Model};
 use names::Namer;
-use proc_macro2::{Ident, Literal, Span, TokenStream};
+use proc_macro2::{Group, Ident, Literal, Span, TokenStream, TokenTree};
 use quote::{format_ident, quote};
+use std::cell::RefCell;
+use std::collections::HashMap;
 
 /// The scheduled operation count of each generated function, by function name.
 pub type Operations = Vec<(&'static str, usize)>;
@@ -56,7 +58,174 @@ fn lit(x: f64, what: &str) -> Result<TokenStream, String> {
 /// How variables are spelled in generated code.
 struct VarNames {
     tokens: Vec<TokenStream>,
+    /// The local of each velocity q̇ₖ.
+    velocity: Vec<Ident>,
+    /// Operations on the parameters alone, written once for the module.
+    shared: RefCell<Shared>,
 }
+
+/// Module-level constants computed from the parameter constants and literals alone.
+///
+/// Every function reads what it shares with the others from here, so the text of a
+/// module holds each such operation once; the compiler evaluates them either way (IEEE
+/// arithmetic in a `const` rounds exactly as at run time).
+struct Shared {
+    /// The prefix of their names, chosen to differ from every parameter constant.
+    prefix: String,
+    /// The constant of each node written so far.
+    index: HashMap<NodeId, Ident>,
+    /// Their definitions, in the order first needed: each after those it reads; then the
+    /// named literals.
+    defs: Vec<TokenStream>,
+    /// How many of `defs` are named literals.
+    literals: usize,
+}
+
+impl Shared {
+    fn new(param_idents: &[(VarId, Ident)]) -> Shared {
+        // `K0`, `K1`, …, with more `K`s while a parameter is spelled that way.
+        let mut prefix = String::from("K");
+        while param_idents.iter().any(|(_, id)| {
+            let s = id.to_string();
+            s.len() > prefix.len()
+                && s.starts_with(&prefix)
+                && s[prefix.len()..].bytes().all(|b| b.is_ascii_digit())
+        }) {
+            prefix.push('K');
+        }
+        Shared {
+            prefix,
+            index: HashMap::new(),
+            defs: Vec::new(),
+            literals: 0,
+        }
+    }
+
+    /// The constant holding `node`, defined by `rhs` when it is new.
+    fn constant(&mut self, node: NodeId, rhs: TokenStream) -> Ident {
+        if let Some(id) = self.index.get(&node) {
+            return id.clone();
+        }
+        let id = format_ident!("{}{}", self.prefix, self.defs.len());
+        self.defs.push(quote!(const #id: f64 = #rhs;));
+        self.index.insert(node, id.clone());
+        id
+    }
+
+    /// Names the long literals that recur in `streams` (at least [`RECURRING_USES`]
+    /// times, each at least [`RECURRING_DIGITS`] characters: the entries of a rotation
+    /// by an angle that is not a right angle, and their products), as constants after
+    /// the operations, and spells them so in `streams` and in the operations.
+    fn name_recurring(&mut self, streams: &mut [&mut TokenStream]) {
+        fn count(
+            ts: &TokenStream,
+            seen: &mut Vec<(String, usize)>,
+            at: &mut HashMap<String, usize>,
+        ) {
+            for t in ts.clone() {
+                match t {
+                    TokenTree::Group(g) => count(&g.stream(), seen, at),
+                    TokenTree::Literal(l) => {
+                        let s = l.to_string();
+                        let numeric = s.starts_with(|c: char| c.is_ascii_digit());
+                        if numeric && s.len() >= RECURRING_DIGITS && s.contains('.') {
+                            let k = *at.entry(s.clone()).or_insert_with(|| {
+                                seen.push((s, 0));
+                                seen.len() - 1
+                            });
+                            seen[k].1 += 1;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        fn spell(ts: TokenStream, named: &HashMap<String, Ident>) -> TokenStream {
+            ts.into_iter()
+                .map(|t| match t {
+                    TokenTree::Group(g) => {
+                        let mut h = Group::new(g.delimiter(), spell(g.stream(), named));
+                        h.set_span(g.span());
+                        TokenTree::Group(h)
+                    }
+                    TokenTree::Literal(l) => match named.get(&l.to_string()) {
+                        Some(id) => TokenTree::Ident(id.clone()),
+                        None => TokenTree::Literal(l),
+                    },
+                    t => t,
+                })
+                .collect()
+        }
+        let (mut seen, mut at) = (Vec::new(), HashMap::new());
+        for ts in streams.iter() {
+            count(ts, &mut seen, &mut at);
+        }
+        for d in &self.defs {
+            count(d, &mut seen, &mut at);
+        }
+        let mut named = HashMap::new();
+        let mut defs = Vec::new();
+        for (s, uses) in seen {
+            if uses < RECURRING_USES {
+                continue;
+            }
+            let id = format_ident!("{}{}", self.prefix, self.defs.len() + defs.len());
+            let l: Literal = s.parse().expect("a literal spelled by the emitter");
+            defs.push(quote!(const #id: f64 = #l;));
+            named.insert(s, id);
+        }
+        if named.is_empty() {
+            return;
+        }
+        for ts in streams.iter_mut() {
+            **ts = spell(std::mem::take(*ts), &named);
+        }
+        for d in &mut self.defs {
+            *d = spell(std::mem::take(d), &named);
+        }
+        self.literals = defs.len();
+        self.defs.extend(defs);
+    }
+
+    /// The definitions, the first documented for the group.
+    fn items(&self) -> TokenStream {
+        let Some((first, rest)) = self.defs.split_first() else {
+            return TokenStream::new();
+        };
+        let last = self.defs.len() - 1;
+        let p = &self.prefix;
+        let ops = self.defs.len() - self.literals;
+        let what = match (ops, self.literals) {
+            (0, _) => "literals that recur in the functions below".to_string(),
+            (_, 0) => "operations on the parameter constants alone, shared by the functions \
+                       below and evaluated by the compiler"
+                .to_string(),
+            _ => format!(
+                "operations on the parameter constants alone, shared by the functions \
+                 below and evaluated by the compiler; from `{p}{ops}`, literals that recur in \
+                 them"
+            ),
+        };
+        // Doc lines of at most about 90 characters, as the rest of the module's docs.
+        let mut lines: Vec<String> = vec![String::new()];
+        for word in format!("`{p}0` to `{p}{last}`: {what}.").split(' ') {
+            let line = lines.last_mut().expect("one line at least");
+            if line.len() + word.len() > 88 && !line.is_empty() {
+                lines.push(format!(" {word}"));
+            } else {
+                line.push(' ');
+                line.push_str(word);
+            }
+        }
+        quote!(#(#[doc = #lines])* #first #(#rest)*)
+    }
+}
+
+/// A literal written at least this many times in a module is named (see
+/// [`Shared::name_recurring`]).
+const RECURRING_USES: usize = 64;
+/// Only literals spelled with at least this many characters are named.
+const RECURRING_DIGITS: usize = 18;
 
 impl VarNames {
     fn new(
@@ -66,7 +235,7 @@ impl VarNames {
     ) -> VarNames {
         // Locals are named after the coordinates where possible (`q2`, `q2_dot`); temporaries
         // are `t<k>`, the fused inputs `v<k>`/`a<k>`, so those spellings are avoided.
-        let mut namer = Namer::new(&["q", "qd", "qdd", "u", "v", "w", "a", "self", "Self"]);
+        let mut namer = Namer::new(&["q", "qd", "qdd", "u", "v", "w", "a", "m", "self", "Self"]);
         let clash = |s: &str| {
             ["t", "v", "a", "qdd", "sgn"].iter().any(|p| {
                 s.len() > p.len()
@@ -110,7 +279,11 @@ impl VarNames {
             };
             tokens.push(t);
         }
-        VarNames { tokens }
+        VarNames {
+            tokens,
+            velocity: vel_locals.iter().map(|v| format_ident!("{}", v)).collect(),
+            shared: RefCell::new(Shared::new(param_idents)),
+        }
     }
 }
 
@@ -128,10 +301,41 @@ struct Body {
     arithmetic: usize,
 }
 
+impl Body {
+    /// A body of no statements that costs `ops` and `arithmetic`: a function written
+    /// through another.
+    fn cost(ops: usize, arithmetic: usize) -> Body {
+        Body {
+            stmts: TokenStream::new(),
+            outputs: Vec::new(),
+            uses: Vec::new(),
+            uses_sin: false,
+            uses_cos: false,
+            uses_sqrt: false,
+            uses_sin_cos: false,
+            ops,
+            arithmetic,
+        }
+    }
+}
+
 fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Result<Body, String> {
     let sched = Schedule::new(graph, outputs);
     let mut uses = vec![false; graph.vars().len()];
     let (mut uses_sin, mut uses_cos, mut uses_sqrt) = (false, false, false);
+    // The module constant of each operation on the parameters alone that is written
+    // there: every such one but a `sin`, `cos` or `sqrt` (not `const`), one whose
+    // emission takes more than one statement, and those that read either.
+    let dynamic = sched.dynamic(graph);
+    // How each temporary is spelled: a module constant, or a local numbered in the order
+    // written (`t0`, `t1`, …).
+    let spelled: RefCell<Vec<Option<TokenStream>>> = RefCell::new(vec![None; sched.ops.len()]);
+    let mut shared = vec![false; sched.ops.len()];
+    let mut locals = 0usize;
+    let next_local = |locals: &mut usize| {
+        *locals += 1;
+        format_ident!("t{}", *locals - 1)
+    };
     let operand = |o: &Operand, uses: &mut Vec<bool>| -> Result<TokenStream, String> {
         Ok(match o {
             Operand::Const(c) => lit(*c, &format!("a constant in {what}"))?,
@@ -139,11 +343,18 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 uses[v.index()] = true;
                 names.tokens[v.index()].clone()
             }
-            Operand::Temp(t) => {
-                let id = format_ident!("t{}", *t);
-                quote!(#id)
-            }
+            Operand::Temp(t) => spelled.borrow()[*t]
+                .clone()
+                .expect("operand spelled before use"),
         })
+    };
+    let reads_local = |op: &Op, shared: &[bool]| {
+        let local = |o: &Operand| matches!(o, Operand::Temp(t) if !shared[*t]);
+        match op {
+            Op::Sum { terms, .. } => terms.iter().any(|(o, _)| local(o)),
+            Op::Product { num, den } => num.iter().chain(den).any(|(o, _)| local(o)),
+            Op::Sin(_) | Op::Cos(_) | Op::Sqrt(_) => true,
+        }
     };
     // A sine and a cosine of the same operand are one `sin_cos` call (one argument
     // reduction), emitted where the first of the two is scheduled.
@@ -173,10 +384,10 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
     let arithmetic = sched.arithmetic(graph, chain::MAX_CHAIN);
     for (i, op) in sched.ops.iter().enumerate() {
         if let (Some(j), Op::Sin(o) | Op::Cos(o)) = (partner[i], op) {
-            let t = format_ident!("t{}", i);
             if j < i {
                 // Defined with its partner.
                 if i + 1 == sched.ops.len() && sched.outputs == [Operand::Temp(i)] {
+                    let t = spelled.borrow()[i].clone();
                     tail = Some(quote!(#t));
                     break;
                 }
@@ -184,7 +395,9 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             }
             uses_sin_cos = true;
             let x = operand(o, &mut uses)?;
-            let u = format_ident!("t{}", j);
+            let (t, u) = (next_local(&mut locals), next_local(&mut locals));
+            spelled.borrow_mut()[i] = Some(quote!(#t));
+            spelled.borrow_mut()[j] = Some(quote!(#u));
             let pair = if matches!(op, Op::Sin(_)) {
                 quote!((#t, #u))
             } else {
@@ -193,7 +406,9 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             stmts.extend(quote!(let #pair = sin_cos(#x);));
             continue;
         }
-        let rhs = match op {
+        // The local this operation is written to, unless it goes to the module.
+        let t = format_ident!("t{}", locals);
+        let (prefix, rhs) = match op {
             Op::Sum { constant, terms } => {
                 let mut parts: Vec<chain::Term> = Vec::with_capacity(terms.len() + 1);
                 // Terms sharing a coefficient magnitude other than 1 are multiplied once,
@@ -226,7 +441,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                             // Signs relative to the first term of the group.
                             inner.push(((*cu < 0.0) != (*coef < 0.0), operand(ou, &mut uses)?));
                         }
-                        let (_, e) = chain::sum(&format_ident!("t{}", i), &inner);
+                        let (_, e) = chain::sum(&t, &inner);
                         quote!((#e))
                     };
                     let scaled = if mag == 1.0 {
@@ -241,9 +456,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                     let l = lit(constant.abs(), &format!("a constant in {what}"))?;
                     parts.push((*constant < 0.0, l));
                 }
-                let (prefix, rhs) = chain::sum(&format_ident!("t{}", i), &parts);
-                stmts.extend(prefix);
-                rhs
+                chain::sum(&t, &parts)
             }
             Op::Product { num, den } => {
                 let factors = |fs: &[(Operand, u32)],
@@ -260,32 +473,38 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 };
                 let n = factors(num, &mut uses)?;
                 let d = factors(den, &mut uses)?;
-                let (prefix, rhs) = chain::product(&format_ident!("t{}", i), &n, &d);
-                stmts.extend(prefix);
-                rhs
+                chain::product(&t, &n, &d)
             }
             Op::Sin(o) => {
                 uses_sin = true;
                 let x = operand(o, &mut uses)?;
-                quote!(sin(#x))
+                (TokenStream::new(), quote!(sin(#x)))
             }
             Op::Cos(o) => {
                 uses_cos = true;
                 let x = operand(o, &mut uses)?;
-                quote!(cos(#x))
+                (TokenStream::new(), quote!(cos(#x)))
             }
             Op::Sqrt(o) => {
                 uses_sqrt = true;
                 let x = operand(o, &mut uses)?;
-                quote!(sqrt(#x))
+                (TokenStream::new(), quote!(sqrt(#x)))
             }
         };
+        if !dynamic[i] && !reads_local(op, &shared) && prefix.is_empty() {
+            let id = names.shared.borrow_mut().constant(sched.nodes[i], rhs);
+            spelled.borrow_mut()[i] = Some(quote!(#id));
+            shared[i] = true;
+            continue;
+        }
+        let t = next_local(&mut locals);
+        spelled.borrow_mut()[i] = Some(quote!(#t));
+        stmts.extend(prefix);
         // A single output computed by the last operation is returned directly.
         if i + 1 == sched.ops.len() && sched.outputs == [Operand::Temp(i)] {
             tail = Some(rhs);
             break;
         }
-        let t = format_ident!("t{}", i);
         stmts.extend(quote!(let #t = #rhs;));
     }
     if let Some(rhs) = tail {
@@ -317,6 +536,73 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
         ops: sched.ops.len(),
         arithmetic,
     })
+}
+
+/// `kinetic_energy` as ½ q̇ᵀ M q̇ on the matrix `mass_matrix` returns, each off-diagonal
+/// pair once where M is symmetric and the entries that are zero left out (the form the
+/// energy is defined by, see `Dynamics::kinetic`), with its scheduled operations (one
+/// product per term, one sum) and its arithmetic.
+fn kinetic_form(graph: &Graph, model: &Model, names: &VarNames) -> (TokenStream, usize, usize) {
+    let n = model.dof();
+    let (mut half, mut whole) = (Vec::new(), Vec::new());
+    let mut reads = vec![false; n];
+    for i in 0..n {
+        for j in 0..n {
+            if model.symmetric_mass && j > i {
+                continue;
+            }
+            if graph.as_const(model.mass[i * n + j]) == Some(0.0) {
+                continue;
+            }
+            let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+            let (vi, vj) = (&names.velocity[i], &names.velocity[j]);
+            let term = (false, quote!(m[(#il, #jl)] * #vi * #vj));
+            reads[i] = true;
+            reads[j] = true;
+            if i == j || !model.symmetric_mass {
+                half.push(term);
+            } else {
+                whole.push(term);
+            }
+        }
+    }
+    let terms = half.len() + whole.len();
+    if terms == 0 {
+        let f = quote!(
+            fn kinetic_energy(&self, _q: &SVector<f64, N>, _qd: &SVector<f64, N>) -> f64 {
+                0.0
+            }
+        );
+        return (f, 0, 0);
+    }
+    let t = format_ident!("t0");
+    let mut parts = Vec::new();
+    // ½ times each group of at most MAX_CHAIN of the halved terms, as the emitter writes a
+    // sum of scaled terms.
+    for group in half.chunks(chain::MAX_CHAIN) {
+        let (_, e) = chain::sum(&t, group);
+        parts.push((false, quote!(0.5 * (#e))));
+    }
+    parts.extend(whole);
+    let (stmts, rhs) = chain::sum(&t, &parts);
+    let lets: TokenStream = (0..n)
+        .filter(|&i| reads[i])
+        .map(|i| {
+            let v = &names.velocity[i];
+            let il = Literal::usize_unsuffixed(i);
+            quote!(let #v = qd[#il];)
+        })
+        .collect();
+    let f = quote! {
+        fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
+            let m = self.mass_matrix(q);
+            #lets
+            #stmts
+            #rhs
+        }
+    };
+    let groups = half.len().div_ceil(chain::MAX_CHAIN);
+    (f, terms + 1, 2 * terms + (terms - 1) + groups)
 }
 
 /// Which function arguments a body reads, and the `let` bindings that unpack them.
@@ -517,9 +803,11 @@ fn emit_with(
     let src = &model.source;
 
     // M(q)
+    let mass_cost;
     {
         let b = body(graph, &names, &model.mass, "M(q)")?;
         track("mass_matrix", &b);
+        mass_cost = (b.ops, b.arithmetic);
         let (lets, args) = bindings(graph, &names, &b);
         let q = arg_name(&args, "q");
         let stmts = &b.stmts;
@@ -799,17 +1087,15 @@ fn emit_with(
     }
     // Energies.
     {
-        let b = body(graph, &names, &[d.kinetic], "the kinetic energy")?;
-        track("kinetic_energy", &b);
-        let (lets, args) = bindings(graph, &names, &b);
-        let q = arg_name(&args, "q");
-        let qd = arg_name(&args, "qd");
-        let stmts = &b.stmts;
-        let out = &b.outputs[0];
+        let (form, form_ops, form_arithmetic) = kinetic_form(graph, model, &names);
+        track(
+            "kinetic_energy",
+            &Body::cost(mass_cost.0 + form_ops, mass_cost.1 + form_arithmetic),
+        );
         fns.extend(quote! {
-            /// Kinetic energy ½ q̇ᵀ M(q) q̇.
+            /// Kinetic energy ½ q̇ᵀ M(q) q̇, from `mass_matrix`.
             #[inline]
-            fn kinetic_energy(&self, #q: &SVector<f64, N>, #qd: &SVector<f64, N>) -> f64 { #lets #stmts #out }
+            #form
         });
         let b = body(graph, &names, &[model.potential], "the potential energy")?;
         track("potential_energy", &b);
@@ -887,6 +1173,14 @@ fn emit_with(
             const SYMMETRIC_MASS: bool = false;
         )
     };
+    let mut articulated_impl = articulated_impl;
+    let mut regressor_impl = regressor_impl;
+    names.shared.borrow_mut().name_recurring(&mut [
+        &mut fns,
+        &mut regressor_impl,
+        &mut articulated_impl,
+    ]);
+    let shared_items = names.shared.borrow().items();
     let n_lit = Literal::usize_unsuffixed(n);
     let items = |list: &Operations| -> Vec<TokenStream> {
         list.iter()
@@ -933,6 +1227,7 @@ fn emit_with(
         /// follows the time through general rotations.
         pub const ARITHMETIC: &[(&str, usize)] = &[#(#arithmetic_items),*];
         #consts
+        #shared_items
 
         #[doc = #type_doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

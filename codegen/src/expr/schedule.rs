@@ -50,6 +50,8 @@ pub struct Schedule {
     pub ops: Vec<Op>,
     /// Where each requested output is found.
     pub outputs: Vec<Operand>,
+    /// The graph node each operation computes.
+    pub nodes: Vec<NodeId>,
 }
 
 impl Schedule {
@@ -58,6 +60,7 @@ impl Schedule {
         let seen = graph.reachable(outputs);
         let mut slot: Vec<Option<Operand>> = vec![None; seen.len()];
         let mut ops = Vec::new();
+        let mut nodes = Vec::new();
         for i in 0..seen.len() {
             if !seen[i] {
                 continue;
@@ -95,12 +98,17 @@ impl Schedule {
             };
             slot[i] = Some(Operand::Temp(ops.len()));
             ops.push(op);
+            nodes.push(n);
         }
         let outputs = outputs
             .iter()
             .map(|o| slot[o.index()].expect("output scheduled"))
             .collect();
-        Schedule { ops, outputs }
+        Schedule {
+            ops,
+            outputs,
+            nodes,
+        }
     }
 
     /// Which operations are left at run time: those that read a variable other than a
