@@ -23,7 +23,8 @@ pub type Operations = Vec<(&'static str, usize)>;
 /// Two measures of the cost of each generated function, in emission order.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Costs {
-    /// Scheduled operations, one per `let` (the module's `OPERATIONS`).
+    /// Scheduled operations, one per `let` or module constant `K…` a function reads (the
+    /// module's `OPERATIONS`).
     pub operations: Operations,
     /// Run-time arithmetic: the additions, subtractions, multiplications and divisions of
     /// the emitted code, without those the compiler folds on the named parameters alone
@@ -119,7 +120,7 @@ impl Shared {
     fn name_recurring(&mut self, streams: &mut [&mut TokenStream]) {
         fn count(
             ts: &TokenStream,
-            seen: &mut Vec<(String, usize)>,
+            seen: &mut Vec<(String, Literal, usize)>,
             at: &mut HashMap<String, usize>,
         ) {
             for t in ts.clone() {
@@ -130,10 +131,10 @@ impl Shared {
                         let numeric = s.starts_with(|c: char| c.is_ascii_digit());
                         if numeric && s.len() >= RECURRING_DIGITS && s.contains('.') {
                             let k = *at.entry(s.clone()).or_insert_with(|| {
-                                seen.push((s, 0));
+                                seen.push((s, l, 0));
                                 seen.len() - 1
                             });
-                            seen[k].1 += 1;
+                            seen[k].2 += 1;
                         }
                     }
                     _ => {}
@@ -165,12 +166,11 @@ impl Shared {
         }
         let mut named = HashMap::new();
         let mut defs = Vec::new();
-        for (s, uses) in seen {
+        for (s, l, uses) in seen {
             if uses < RECURRING_USES {
                 continue;
             }
             let id = format_ident!("{}{}", self.prefix, self.defs.len() + defs.len());
-            let l: Literal = s.parse().expect("a literal spelled by the emitter");
             defs.push(quote!(const #id: f64 = #l;));
             named.insert(s, id);
         }
@@ -234,7 +234,8 @@ impl VarNames {
         coordinate_names: &[String],
     ) -> VarNames {
         // Locals are named after the coordinates where possible (`q2`, `q2_dot`); temporaries
-        // are `t<k>`, the fused inputs `v<k>`/`a<k>`, so those spellings are avoided.
+        // are `t<k>`, the fused inputs `v<k>`/`a<k>` and the kinetic energy's matrix `m`, so
+        // those spellings are avoided.
         let mut namer = Namer::new(&["q", "qd", "qdd", "u", "v", "w", "a", "m", "self", "Self"]);
         let clash = |s: &str| {
             ["t", "v", "a", "qdd", "sgn"].iter().any(|p| {
@@ -1216,8 +1217,9 @@ fn emit_with(
         /// One-line description from the description file.
         pub const DESCRIPTION: &str = #description;
         /// Scheduled operations (sums, products, sin, cos, sqrt) of each generated function,
-        /// a measure of its cost that does not depend on the machine (for `solve_mass`, its
-        /// single products, subtractions and divisions).
+        /// a measure of its cost that does not depend on the machine, with the module
+        /// constants it reads and, for `kinetic_energy`, those of `mass_matrix` (for
+        /// `solve_mass`, its single products, subtractions and divisions).
         pub const OPERATIONS: &[(&str, usize)] = &[#(#op_items),*];
         /// Run-time arithmetic of each generated function, in the order of `OPERATIONS`:
         /// its additions, subtractions, multiplications and divisions, less those the
