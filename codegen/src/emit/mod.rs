@@ -59,8 +59,6 @@ fn lit(x: f64, what: &str) -> Result<TokenStream, String> {
 /// How variables are spelled in generated code.
 struct VarNames {
     tokens: Vec<TokenStream>,
-    /// The local of each velocity q̇ₖ.
-    velocity: Vec<Ident>,
     /// Operations on the parameters alone, written once for the module.
     shared: RefCell<Shared>,
 }
@@ -282,7 +280,6 @@ impl VarNames {
         }
         VarNames {
             tokens,
-            velocity: vel_locals.iter().map(|v| format_ident!("{}", v)).collect(),
             shared: RefCell::new(Shared::new(param_idents)),
         }
     }
@@ -300,24 +297,6 @@ struct Body {
     uses_sin_cos: bool,
     ops: usize,
     arithmetic: usize,
-}
-
-impl Body {
-    /// A body of no statements that costs `ops` and `arithmetic`: a function written
-    /// through another.
-    fn cost(ops: usize, arithmetic: usize) -> Body {
-        Body {
-            stmts: TokenStream::new(),
-            outputs: Vec::new(),
-            uses: Vec::new(),
-            uses_sin: false,
-            uses_cos: false,
-            uses_sqrt: false,
-            uses_sin_cos: false,
-            ops,
-            arithmetic,
-        }
-    }
 }
 
 fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Result<Body, String> {
@@ -539,14 +518,21 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
     })
 }
 
-/// `kinetic_energy` as ½ q̇ᵀ M q̇ on the matrix `mass_matrix` returns, each off-diagonal
-/// pair once where M is symmetric and the entries that are zero left out (the form the
-/// energy is defined by, see `Dynamics::kinetic`), with its scheduled operations (one
-/// product per term, one sum) and its arithmetic.
-fn kinetic_form(graph: &Graph, model: &Model, names: &VarNames) -> (TokenStream, usize, usize) {
+/// The body of `kinetic_energy`: ½ q̇ᵀ M q̇ on the matrix `m` that `mass_matrix` returns,
+/// each off-diagonal pair once where M is symmetric and the entries that are zero left out
+/// (the form the energy is defined by, see `Dynamics::kinetic`), costed as the form alone
+/// (one product per term and one sum; its arithmetic as the emitter writes it). The caller
+/// binds `m` where the form reads it.
+fn kinetic_form(graph: &Graph, model: &Model, names: &VarNames) -> Body {
     let n = model.dof();
+    let mut velocity = vec![None; n];
+    for (i, v) in graph.vars().iter().enumerate() {
+        if let VarKind::Velocity(k) = v.kind {
+            velocity[k as usize] = Some(i);
+        }
+    }
+    let mut uses = vec![false; graph.vars().len()];
     let (mut half, mut whole) = (Vec::new(), Vec::new());
-    let mut reads = vec![false; n];
     for i in 0..n {
         for j in 0..n {
             if model.symmetric_mass && j > i {
@@ -555,11 +541,14 @@ fn kinetic_form(graph: &Graph, model: &Model, names: &VarNames) -> (TokenStream,
             if graph.as_const(model.mass[i * n + j]) == Some(0.0) {
                 continue;
             }
+            let (Some(vi), Some(vj)) = (velocity[i], velocity[j]) else {
+                continue;
+            };
+            uses[vi] = true;
+            uses[vj] = true;
             let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
-            let (vi, vj) = (&names.velocity[i], &names.velocity[j]);
-            let term = (false, quote!(m[(#il, #jl)] * #vi * #vj));
-            reads[i] = true;
-            reads[j] = true;
+            let (xi, xj) = (&names.tokens[vi], &names.tokens[vj]);
+            let term = (false, quote!(m[(#il, #jl)] * #xi * #xj));
             if i == j || !model.symmetric_mass {
                 half.push(term);
             } else {
@@ -568,14 +557,6 @@ fn kinetic_form(graph: &Graph, model: &Model, names: &VarNames) -> (TokenStream,
         }
     }
     let terms = half.len() + whole.len();
-    if terms == 0 {
-        let f = quote!(
-            fn kinetic_energy(&self, _q: &SVector<f64, N>, _qd: &SVector<f64, N>) -> f64 {
-                0.0
-            }
-        );
-        return (f, 0, 0);
-    }
     let t = format_ident!("t0");
     let mut parts = Vec::new();
     // ½ times each group of at most MAX_CHAIN of the halved terms, as the emitter writes a
@@ -585,25 +566,27 @@ fn kinetic_form(graph: &Graph, model: &Model, names: &VarNames) -> (TokenStream,
         parts.push((false, quote!(0.5 * (#e))));
     }
     parts.extend(whole);
-    let (stmts, rhs) = chain::sum(&t, &parts);
-    let lets: TokenStream = (0..n)
-        .filter(|&i| reads[i])
-        .map(|i| {
-            let v = &names.velocity[i];
-            let il = Literal::usize_unsuffixed(i);
-            quote!(let #v = qd[#il];)
-        })
-        .collect();
-    let f = quote! {
-        fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
-            let m = self.mass_matrix(q);
-            #lets
-            #stmts
-            #rhs
-        }
+    let (stmts, rhs) = if terms == 0 {
+        (TokenStream::new(), quote!(0.0))
+    } else {
+        chain::sum(&t, &parts)
     };
     let groups = half.len().div_ceil(chain::MAX_CHAIN);
-    (f, terms + 1, 2 * terms + (terms - 1) + groups)
+    Body {
+        stmts,
+        outputs: vec![rhs],
+        uses,
+        uses_sin: false,
+        uses_cos: false,
+        uses_sqrt: false,
+        uses_sin_cos: false,
+        ops: if terms == 0 { 0 } else { terms + 1 },
+        arithmetic: if terms == 0 {
+            0
+        } else {
+            3 * terms - 1 + groups
+        },
+    }
 }
 
 /// Which function arguments a body reads, and the `let` bindings that unpack them.
@@ -1088,15 +1071,28 @@ fn emit_with(
     }
     // Energies.
     {
-        let (form, form_ops, form_arithmetic) = kinetic_form(graph, model, &names);
-        track(
-            "kinetic_energy",
-            &Body::cost(mass_cost.0 + form_ops, mass_cost.1 + form_arithmetic),
-        );
+        let mut b = kinetic_form(graph, model, &names);
+        let (lets, args) = bindings(graph, &names, &b);
+        // M's operations are the function's too.
+        let (q, qd, m) = if args.is_empty() {
+            (
+                format_ident!("_q"),
+                format_ident!("_qd"),
+                TokenStream::new(),
+            )
+        } else {
+            b.ops += mass_cost.0;
+            b.arithmetic += mass_cost.1;
+            let m = quote!(let m = self.mass_matrix(q););
+            (format_ident!("q"), format_ident!("qd"), m)
+        };
+        track("kinetic_energy", &b);
+        let stmts = &b.stmts;
+        let out = &b.outputs[0];
         fns.extend(quote! {
             /// Kinetic energy ½ q̇ᵀ M(q) q̇, from `mass_matrix`.
             #[inline]
-            #form
+            fn kinetic_energy(&self, #q: &SVector<f64, N>, #qd: &SVector<f64, N>) -> f64 { #m #lets #stmts #out }
         });
         let b = body(graph, &names, &[model.potential], "the potential energy")?;
         track("potential_energy", &b);
