@@ -990,8 +990,8 @@ fn a_description_with_a_massless_joint_is_warned_about_and_bounded_exactly() {
 }
 
 #[test]
-fn bounds_says_when_lambda_min_comes_from_the_rotational_inertias() {
-    let line = "lambda_min is the bound from the bodies' rotational inertias";
+fn bounds_says_when_lambda_min_comes_from_the_masses_and_rotational_inertias() {
+    let line = "lambda_min is the bound from the bodies' masses and rotational inertias";
     let out = eldyn(&["bounds", "puma560", "--max-boxes", "10"]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success() && text.contains(line), "{text}");

@@ -220,10 +220,11 @@ fn holds_at_samples<M: Model<N>, const N: usize>(model: M) {
     let b = M::BOUNDS.expect("stored bounds");
     let t = b.tight;
     let mut rng = Rng::new(11);
-    let (mut lmax, mut kp) = (0.0f64, 0.0f64);
+    let (mut lmin, mut lmax, mut kp) = (f64::INFINITY, 0.0f64, 0.0f64);
     for _ in 0..2000 {
         let q = SVector::<f64, N>::from_fn(|i, _| rng.uniform(b.domain[i].0, b.domain[i].1));
-        let (_, top) = eldyn_runtime::linalg::symmetric_eigen_range(&model.mass_matrix(&q));
+        let (bottom, top) = eldyn_runtime::linalg::symmetric_eigen_range(&model.mass_matrix(&q));
+        lmin = lmin.min(bottom);
         lmax = lmax.max(top);
         kp = kp.max(model.gravity(&q).norm());
         let m = model.mass_matrix(&q);
@@ -234,6 +235,13 @@ fn holds_at_samples<M: Model<N>, const N: usize>(model: M) {
             M::NAME
         );
     }
+    // Every arm's λmin is certified positive, and below every sampled λmin.
+    let floor = certified(&t.lambda_min);
+    assert!(
+        floor > 0.0 && floor <= lmin,
+        "λmin of {}: {floor} {lmin}",
+        M::NAME
+    );
     assert!(lmax <= certified(&t.lambda_max) * (1.0 + 1e-9));
     assert!(kp <= certified(&t.k_prime) * (1.0 + 1e-9));
     // … and they are not vacuous: within a factor 2 of what the samples reach.

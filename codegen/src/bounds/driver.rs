@@ -279,9 +279,9 @@ pub fn compute_bounds_with_progress(
         k_g: scaled(&values[4], nf),
     };
     let lambda_max = scaled(&values[5], 1.0);
-    // The search's bound, or the configuration-independent one of a tree of revolute
-    // joints when that is larger (at the description's values only: over a parameter box
-    // Ω the rotational inertias are not fixed).
+    // The search's bound, or the configuration-independent one of a tree when that is
+    // larger (at the description's values only: over a parameter box Ω the masses and
+    // rotational inertias are not fixed).
     let floor = if options.parameters.is_empty() && !lambda_min_exact {
         super::floor::lambda_min_floor(model)
     } else {

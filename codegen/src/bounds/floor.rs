@@ -1,57 +1,125 @@
-//! A lower bound of λmin{M} that holds at every configuration of a tree of revolute joints,
-//! from the bodies' rotational inertias alone.
+//! A lower bound of λmin{M} that holds at every configuration of a tree of revolute and
+//! prismatic joints, from the bodies' masses, rotational inertias and joint geometry alone.
 //!
-//! The kinetic energy of body b is ½ m_b |v_b|² + ½ ω_bᵀ Ī_b ω_b, with Ī_b its inertia
-//! about its centre of mass, so q̇ᵀ M(q) q̇ ≥ Σ_b μ_b |ω_b|² with μ_b = λmin(Ī_b). A revolute
-//! joint adds a unit axis to its parent's angular velocity, ω_b = ω_p(b) + z_b q̇_b, so
-//! |q̇|² = Σ_b |ω_b − ω_p(b)|² = |(D ⊗ 1₃) ω|², D the n×n difference matrix of the tree
-//! (row b: e_b − e_p(b)). With y_b = √μ_b ω_b, |q̇|² ≤ λmax(D μ⁻¹ Dᵀ) Σ_b μ_b |ω_b|², hence
+//! The kinetic energy of body b is ½ m_b |v_b|² + ½ ω_bᵀ Ī_b ω_b, with v_b the velocity of
+//! its centre of mass and Ī_b its inertia about it, so
 //!
-//! λmin(M(q)) ≥ 1 / λmax(D diag(μ)⁻¹ Dᵀ) for every q.
+//! q̇ᵀ M(q) q̇ ≥ Σ_b (μ_b |ω_b|² + m_b |v_b|²),  μ_b = λmin(Ī_b).
 //!
-//! The bound ignores the directions of the axes (its worst case lines every axis up), so it
-//! is loose, but it is positive whenever every body has rotational inertia, where the
-//! branch-and-bound over the configurations needs M to within about 10⁻³ of its scale over
-//! every box and does not certify a positive λmin on arms of six or seven joints. Both are
-//! certified; the better one is reported. Every step is rounded outward.
+//! Each coordinate's joint bounds its rate by the motions of its body b and of the
+//! parent p (zero on the base), with the joint axis z a unit vector:
+//!
+//! - revolute: ω_b = ω_p + z q̇, so |q̇| ≤ |ω_b| + |ω_p|;
+//! - prismatic: ω_b = ω_p and v_b = v_p + ω_p × r + z q̇, with r the offset from the
+//!   parent's centre of mass to the body's. The offset changes with the joint, but only
+//!   along z, so zᵀ(ω_p × r) = ω_pᵀ ℓ with ℓ = r × z constant:
+//!   |q̇| ≤ |v_b| + |v_p| + |ℓ| |ω_p|.
+//!
+//! A joint that mimics another coordinate needs no row: the bodies it moves only add
+//! kinetic energy. With B the n × 2N matrix of these coefficients on y = (|ω_b|, |v_b|)_b and
+//! W the diagonal of the weights μ_b and m_b, |q̇|² ≤ |B y|² ≤ λmax(B W⁻¹ Bᵀ) yᵀ W y, hence
+//!
+//! λmin(M(q)) ≥ 1 / λmax(B W⁻¹ Bᵀ) for every q.
+//!
+//! For revolute joints alone, B is the difference matrix of the tree (row b: e_b + e_p(b),
+//! which has the singular values of e_b − e_p(b)), and the bound is the exact λmin of a
+//! chain of massless links with isotropic inertias on parallel axes; for prismatic joints
+//! alone on parallel axes with their centres of mass on them (ℓ = 0), it is the exact λmin
+//! of that chain of masses. Otherwise the bound ignores the directions of the axes (its
+//! worst case lines every one up), so it is loose, but it is positive whenever every
+//! weight it needs is, where the branch-and-bound over the configurations needs M to
+//! within about 10⁻³ of its scale over every box and does not certify a positive λmin on
+//! arms of six or seven joints. Both are certified; the better one is reported. Every step
+//! is rounded outward, and the result is lowered by a relative 10⁻¹⁰ for the rotations of
+//! the generated model, which are orthonormal only to rounding (to 10⁻¹³ where entries are
+//! snapped).
+//!
+//! Weights must be positive where they are needed: a coordinate whose body, or whose
+//! prismatic child's parent, has no mass or no rotational inertia about some axis gets no
+//! bound from here (`None`).
 
 use super::interval::Interval;
 use super::linalg::{lambda_min_lower, sym_lambda_max_interval};
-use crate::model::Model;
+use crate::model::{FloorBody, Model};
 
-/// The bound of the module documentation, or `None` for a model that is not a tree of
-/// revolute joints without mimic joints, or when some body has no rotational inertia
-/// about some axis (the bound would be 0).
+/// The relative margin for rotations that are orthonormal to rounding only.
+const ORTHONORMAL_MARGIN: f64 = 1e-10;
+
+/// The bound of the module documentation, or `None` for a model that is not a tree, or
+/// when a weight it needs is not positive (the bound would be 0).
 pub fn lambda_min_floor(model: &Model) -> Option<f64> {
-    let bodies = model.tree.as_ref()?.rotational_inertias()?;
-    let n = bodies.len();
-    if n == 0 || n != model.dof() {
+    let bodies = model.tree.as_ref()?.floor_bodies();
+    floor_of(&bodies, model.dof())
+}
+
+/// The bound for `bodies` with `n` coordinates.
+fn floor_of(bodies: &[FloorBody], n: usize) -> Option<f64> {
+    if n == 0 {
         return None;
     }
-    let mut inv_mu = Vec::with_capacity(n);
-    for (_, inertia) in &bodies {
-        let flat: Vec<f64> = inertia.iter().flatten().copied().collect();
-        let mu = lambda_min_lower(&flat, 3);
-        if !(mu.is_finite() && mu > 0.0) {
+    let p = Interval::point;
+    // Column 2b is |ω_b|, column 2b + 1 is |v_b|.
+    let mut rows: Vec<Vec<(usize, Interval)>> = vec![Vec::new(); n];
+    let mut seen = vec![false; n];
+    for (b, body) in bodies.iter().enumerate() {
+        let Some(k) = body.coordinate else { continue };
+        if k >= n || seen[k] {
             return None;
         }
-        inv_mu.push(Interval::point(1.0) / Interval::point(mu));
-    }
-    // A = D diag(1/μ) Dᵀ: A_ij = Σ_k D_ik D_jk / μ_k, where row i of D is e_i − e_p(i).
-    let row = |i: usize| -> Vec<(usize, f64)> {
-        let mut r = vec![(i, 1.0)];
-        if let Some(p) = bodies[i].0 {
-            r.push((p, -1.0));
+        seen[k] = true;
+        let z = body.axis.map(p);
+        let norm = (z[0] * z[0] + z[1] * z[1] + z[2] * z[2]).sqrt();
+        if norm.lo.is_nan() || norm.lo <= 0.0 {
+            return None;
         }
-        r
-    };
-    let mut a = vec![Interval::point(0.0); n * n];
+        // 1/|z|: the rate is the component along the unit axis, divided by |z|.
+        let unit = p(1.0) / norm;
+        let row = &mut rows[k];
+        if body.prismatic {
+            row.push((2 * b + 1, unit));
+            if let Some(parent) = body.parent {
+                let lever = lever(body, &bodies[parent].com, &z) / norm;
+                row.push((2 * parent + 1, unit));
+                row.push((2 * parent, lever * unit));
+            }
+        } else {
+            row.push((2 * b, unit));
+            if let Some(parent) = body.parent {
+                row.push((2 * parent, unit));
+            }
+        }
+    }
+    if seen.contains(&false) {
+        return None;
+    }
+    // The inverse weight of every column a row uses.
+    let mut inv_w = vec![None; 2 * bodies.len()];
+    for &(c, coefficient) in rows.iter().flatten() {
+        if coefficient.hi == 0.0 || inv_w[c].is_some() {
+            continue;
+        }
+        let body = &bodies[c / 2];
+        let w = if c % 2 == 0 {
+            let flat: Vec<f64> = body.inertia.iter().flatten().copied().collect();
+            lambda_min_lower(&flat, 3)
+        } else {
+            body.mass
+        };
+        if !(w.is_finite() && w > 0.0) {
+            return None;
+        }
+        inv_w[c] = Some(p(1.0) / p(w));
+    }
+    // A = B W⁻¹ Bᵀ.
+    let mut a = vec![p(0.0); n * n];
     for i in 0..n {
         for j in 0..n {
-            for &(k, di) in &row(i) {
-                for &(l, dj) in &row(j) {
-                    if k == l {
-                        a[i * n + j] = a[i * n + j] + inv_mu[k] * Interval::point(di * dj);
+            for &(c, bi) in &rows[i] {
+                for &(d, bj) in &rows[j] {
+                    if c == d {
+                        if let Some(iw) = inv_w[c] {
+                            a[i * n + j] = a[i * n + j] + bi * bj * iw;
+                        }
                     }
                 }
             }
@@ -61,8 +129,26 @@ pub fn lambda_min_floor(model: &Model) -> Option<f64> {
     if !(lmax.is_finite() && lmax > 0.0) {
         return None;
     }
-    let floor = (Interval::point(1.0) / Interval::point(lmax)).lo;
+    let floor = (p(1.0) / p(lmax) * p(1.0 - ORTHONORMAL_MARGIN)).lo;
     (floor > 0.0).then_some(floor)
+}
+
+/// |ℓ| = |r × z| (an upper bound) for a prismatic body: r the offset from the parent's
+/// centre of mass `parent_com` to the body's at zero displacement, in the joint frame,
+/// Rᵀ(t − c_p) + c_b with the joint frame (R, t) in the parent's frame.
+fn lever(body: &FloorBody, parent_com: &[f64; 3], z: &[Interval; 3]) -> Interval {
+    let p = Interval::point;
+    let d: [Interval; 3] = std::array::from_fn(|a| p(body.translation[a]) - p(parent_com[a]));
+    let r: [Interval; 3] = std::array::from_fn(|a| {
+        (0..3).fold(p(body.com[a]), |acc, k| acc + p(body.rotation[k][a]) * d[k])
+    });
+    let l = [
+        r[1] * z[2] - r[2] * z[1],
+        r[2] * z[0] - r[0] * z[2],
+        r[0] * z[1] - r[1] * z[0],
+    ];
+    let norm = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+    Interval::new(0.0, norm.hi)
 }
 
 #[cfg(test)]
@@ -106,13 +192,60 @@ mod tests {
         let m = [3.0 * j, 2.0 * j, j, 2.0 * j, 2.0 * j, j, j, j, j];
         let exact = super::super::linalg::sym_eigenvalues(&m, 3)[0];
         assert!(floor <= exact, "{floor} > {exact}");
-        assert!(floor >= exact * (1.0 - 1e-12), "{floor} ≪ {exact}");
+        // Less the margin for rotations orthonormal to rounding only.
+        assert!(floor >= exact * (1.0 - 1e-9), "{floor} ≪ {exact}");
     }
 
     #[test]
-    fn no_bound_without_rotational_inertia_or_for_prismatic_joints() {
+    fn no_bound_where_a_needed_weight_is_zero() {
         assert_eq!(lambda_min_floor(&chain(&[0.02, 0.0], "continuous")), None);
         assert!(lambda_min_floor(&chain(&[0.02, 0.01], "continuous")).is_some());
+        // The links have no mass: nothing bounds the slider's rate.
         assert_eq!(lambda_min_floor(&chain(&[0.02, 0.01], "prismatic")), None);
+    }
+
+    /// Sliders in series along z from the base, body k with its centre of mass at
+    /// (k x, y, z): M is the matrix of the masses beyond each joint whatever the centres.
+    fn sliders(masses: &[f64], com: [f64; 3]) -> Model {
+        let mut s = String::from("<robot name=\"s\"><link name=\"l0\"/>");
+        for (k, m) in masses.iter().enumerate() {
+            s += &format!(
+                "<joint name=\"j{k}\" type=\"prismatic\"><parent link=\"l{k}\"/>\
+                 <child link=\"l{c}\"/><origin xyz=\"0 0 0.3\"/><axis xyz=\"0 0 1\"/>\
+                 <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\
+                 <link name=\"l{c}\"><inertial><origin xyz=\"{x} {y} {z}\"/>\
+                 <mass value=\"{m}\"/><inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" \
+                 ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>",
+                c = k + 1,
+                x = com[0] * k as f64,
+                y = com[1],
+                z = com[2],
+            );
+        }
+        s += "</robot>";
+        crate::load_str(&s, std::path::Path::new("s.urdf"), "s.urdf").expect("loads")
+    }
+
+    #[test]
+    fn sliders_on_one_axis_meet_the_bound() {
+        // M_ik = Σ_{b ≥ max(i, k)} m_b: the inverse of B W⁻¹ Bᵀ up to signs.
+        let m = [2.0, 1.5, 0.5];
+        let floor = lambda_min_floor(&sliders(&m, [0.0, 0.0, 0.1])).expect("a bound");
+        let mm = [4.0, 2.0, 0.5, 2.0, 2.0, 0.5, 0.5, 0.5, 0.5];
+        let exact = super::super::linalg::sym_eigenvalues(&mm, 3)[0];
+        assert!(floor <= exact, "{floor} > {exact}");
+        assert!(floor >= exact * (1.0 - 1e-9), "{floor} ≪ {exact}");
+    }
+
+    #[test]
+    fn a_slider_off_its_parents_centre_of_mass_pays_for_the_lever() {
+        // Off the axis, ℓ ≠ 0 brings the parent's rotation into the bound: it stays below
+        // the exact λmin (the chain cannot rotate) and drops with the lever.
+        let m = [2.0, 1.5, 0.5];
+        let on = lambda_min_floor(&sliders(&m, [0.0, 0.0, 0.1])).unwrap();
+        let near = lambda_min_floor(&sliders(&m, [0.05, 0.0, 0.1])).unwrap();
+        let far = lambda_min_floor(&sliders(&m, [0.5, 0.0, 0.1])).unwrap();
+        assert!(far < near && near < on, "{far} {near} {on}");
+        assert!(far > 0.0);
     }
 }

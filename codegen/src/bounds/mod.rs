@@ -58,8 +58,9 @@
 //!   branch-and-bound. Each box's bound is the smaller of `σmax(Σ_t (Π U_j[t_j]) A_t(Q)) /
 //!   Π‖U_j‖_min` and √(Σ_t ‖A_t(Q)‖_F²), which converges to the exact operator norm.
 //!
-//! λmin{M} of a tree of revolute joints (no mimic joints) also has a bound that holds at
-//! every configuration, from the bodies' rotational inertias alone ([`floor`]); at the
+//! λmin{M} of a tree of revolute and prismatic joints also has a bound that holds at every
+//! configuration, from the bodies' masses, rotational inertias and joint geometry alone
+//! ([`floor`]); at the
 //! description's parameter values the larger of it and the search's bound is reported. A
 //! coordinate that moves no mass makes λmin{M} exactly 0, without a search.
 //!

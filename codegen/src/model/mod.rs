@@ -13,8 +13,30 @@ pub use linear::{
 use crate::expr::{Graph, NodeId, VarId, VarKind};
 use std::sync::Arc;
 
-/// A body's parent (`None` on the base) and its inertia tensor about its centre of mass.
-pub type BodyInertia = (Option<usize>, [[f64; 3]; 3]);
+/// One body of a tree as the configuration-independent lower bound of λmin{M} sees it
+/// ([`crate::bounds::floor`]), at the description's values and in its frames.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FloorBody {
+    /// The parent body; `None` on the fixed base.
+    pub parent: Option<usize>,
+    /// The coordinate the body's joint is the free joint of; `None` for a joint that
+    /// mimics another coordinate.
+    pub coordinate: Option<usize>,
+    /// Whether the joint is prismatic (otherwise it is revolute).
+    pub prismatic: bool,
+    /// Mass.
+    pub mass: f64,
+    /// Centre of mass in the body frame.
+    pub com: [f64; 3],
+    /// Inertia tensor about the centre of mass, in the body frame.
+    pub inertia: [[f64; 3]; 3],
+    /// Rotation (row-major) of the joint frame in the parent body's frame.
+    pub rotation: [[f64; 3]; 3],
+    /// Position of the joint frame's origin in the parent body's frame.
+    pub translation: [f64; 3],
+    /// The joint axis in the joint frame (a unit vector to rounding).
+    pub axis: [f64; 3],
+}
 
 /// The dynamics of a kinematic tree, for models whose C, τ and regressor come from
 /// Newton–Euler passes instead of differentiating M. Implemented by the multibody layer,
@@ -55,11 +77,9 @@ pub trait TreeMechanics: std::fmt::Debug + Send + Sync {
         qd: &[NodeId],
         u: &[NodeId],
     ) -> Option<(Vec<NodeId>, Vec<NodeId>)>;
-    /// For a tree of revolute joints, each a coordinate of its own: each body's parent and
-    /// its inertia tensor about its centre of mass at the description's values, from which
+    /// Each body's parent, joint, mass and inertia at the description's values, from which
     /// the bounds derive a lower bound of λmin{M} that holds at every configuration.
-    /// `None` for trees with prismatic or mimic joints.
-    fn rotational_inertias(&self) -> Option<Vec<BodyInertia>>;
+    fn floor_bodies(&self) -> Vec<FloorBody>;
     /// The standard inertial and friction parameters of the unknown bodies and the
     /// dynamics as linear forms in them; returns the unknown body names too.
     fn standard_forms(

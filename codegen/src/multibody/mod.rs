@@ -552,6 +552,11 @@ pub fn tree_model(tree: &RigidBodyTree, source: &str) -> Model {
                 } else {
                     Vec::new()
                 },
+                origin: (
+                    snap_rotation(&b.joint.origin.rotation),
+                    b.joint.origin.translation,
+                ),
+                axis: b.joint.axis.map(snap),
             }
         })
         .collect();

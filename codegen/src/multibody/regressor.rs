@@ -213,17 +213,24 @@ impl TreeMechanics for SpatialTree {
         }
     }
 
-    fn rotational_inertias(&self) -> Option<Vec<crate::model::BodyInertia>> {
-        if self.is_coupled() || self.prismatic.iter().any(|&p| p) {
-            return None;
-        }
-        Some(
-            self.parent
-                .iter()
-                .zip(&self.bodies)
-                .map(|(&p, b)| (p, b.inertia))
-                .collect(),
-        )
+    fn floor_bodies(&self) -> Vec<crate::model::FloorBody> {
+        (0..self.parent.len())
+            .map(|i| {
+                let b = &self.bodies[i];
+                let (k, _) = self.coupling[i];
+                crate::model::FloorBody {
+                    parent: self.parent[i],
+                    coordinate: (self.free[k] == i).then_some(k),
+                    prismatic: self.prismatic[i],
+                    mass: b.mass,
+                    com: b.com,
+                    inertia: b.inertia,
+                    rotation: b.origin.0,
+                    translation: b.origin.1,
+                    axis: b.axis,
+                }
+            })
+            .collect()
     }
 
     fn articulated(

@@ -336,6 +336,11 @@ pub(crate) struct BodyData {
     pub coulomb: f64,
     /// The joints that mimic this one, with their multipliers.
     pub followers: Vec<(String, f64)>,
+    /// The joint frame in the parent body's frame, rotation (row-major) and origin, as the
+    /// description's frames are built.
+    pub origin: (Mat3, [f64; 3]),
+    /// The joint axis in the joint frame, as the description's frames are built.
+    pub axis: [f64; 3],
 }
 
 impl SpatialTree {

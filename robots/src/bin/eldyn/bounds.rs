@@ -203,7 +203,7 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
         }
     };
     let b = compute_bounds_with_progress(&model, &dynamics, &options, &mut progress);
-    // The bound from the rotational inertias, to say whether λmin is that one.
+    // The bound from the masses and rotational inertias, to say whether λmin is that one.
     let floor = if options.parameters.is_empty() {
         eldyn_codegen::bounds::floor::lambda_min_floor(&model)
     } else {
@@ -359,9 +359,9 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     {
         if *certified > 0.0 && floor == Some(*certified) {
             outln!(
-                "lambda_min is the bound from the bodies' rotational inertias, which holds at \
-                 every q (1/λmax(D diag(μ)⁻¹ Dᵀ), see README \"Bound constants\"); the search's \
-                 own bound is lower."
+                "lambda_min is the bound from the bodies' masses and rotational inertias, which \
+                 holds at every q (1/λmax(B W⁻¹ Bᵀ), see README \"Bound constants\"); the \
+                 search's own bound is lower."
             );
         } else if *certified == 0.0 && !model.massless_coordinates().is_empty() {
             outln!("lambda_min is exactly 0: some coordinate moves no mass (see the warning).");
