@@ -95,6 +95,72 @@ fn trees_with_prismatic_and_mimic_joints_get_a_floor_below_every_sampled_lambda_
     assert!((2.0 * (1.0 - 1e-9)..=2.0).contains(&floor), "{floor}");
 }
 
+/// `urdf` written to a scratch file named `name`.
+fn scratch(name: &str, urdf: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("eldyn-floor-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, urdf).unwrap();
+    path
+}
+
+/// A link of mass `m` (0 for none) with isotropic inertia `i` and its centre at `com`.
+fn link(name: &str, m: f64, i: f64, com: &str) -> String {
+    format!(
+        "<link name=\"{name}\"><inertial><origin xyz=\"{com}\"/><mass value=\"{m}\"/>\
+         <inertia ixx=\"{i}\" iyy=\"{i}\" izz=\"{i}\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>\
+         </inertial></link>"
+    )
+}
+
+/// A joint of `kind` from `parent` to `child` at `xyz` about `axis`.
+fn joint(kind: &str, parent: &str, child: &str, xyz: &str, axis: &str) -> String {
+    format!(
+        "<joint name=\"{child}_joint\" type=\"{kind}\"><parent link=\"{parent}\"/>\
+         <child link=\"{child}\"/><origin xyz=\"{xyz}\" rpy=\"0.1 -0.2 0.3\"/>\
+         <axis xyz=\"{axis}\"/><limit lower=\"-0.5\" upper=\"0.5\" effort=\"1\" velocity=\"1\"/>\
+         </joint>"
+    )
+}
+
+#[test]
+fn sliders_on_turning_and_massless_links_get_a_floor_below_every_sampled_lambda_min() {
+    // A mobile torso: a massless link turning on the base (its origin stays on the axis),
+    // a lift sliding on it, a head turning and tilting on the lift with a slider beside.
+    let torso = format!(
+        "<robot name=\"torso\"><link name=\"base\"/>{}{}{}{}{}{}{}{}{}{}</robot>",
+        joint("revolute", "base", "spin", "0.1 0 0", "0 0 1"),
+        link("spin", 0.0, 0.0, "0 0 0"),
+        joint("prismatic", "spin", "lift", "0.05 0.02 0.3", "0 0 1"),
+        link("lift", 8.0, 0.3, "0.01 -0.02 0.25"),
+        joint("revolute", "lift", "pan", "0 0.1 0.6", "0 0 1"),
+        link("pan", 2.0, 0.01, "0.03 0.01 0.04"),
+        joint("revolute", "pan", "tilt", "0.1 0 0.05", "0 1 0"),
+        link("tilt", 0.9, 0.004, "0.01 0 0.01"),
+        joint("prismatic", "pan", "slide", "0 0.2 0", "0.6 0 0.8"),
+        link("slide", 0.5, 0.002, "0.1 0.05 0"),
+    );
+    // A slider carried far across its slide by a light turning body: the lever decides.
+    let turret = format!(
+        "<robot name=\"turret\"><link name=\"base\"/>{}{}{}{}</robot>",
+        joint("continuous", "base", "turret", "0 0 0", "0 0 1"),
+        link("turret", 0.2, 0.001, "0.05 0 0"),
+        joint("prismatic", "turret", "arm", "0 0 0.2", "1 0 0"),
+        link("arm", 1.0, 0.001, "0 1 0"),
+    );
+    for (name, urdf) in [("torso.urdf", torso), ("turret.urdf", turret)] {
+        let path = scratch(name, &urdf);
+        let model = eldyn_codegen::load(&path, name).unwrap();
+        let floor = lambda_min_floor(&model).unwrap_or_else(|| panic!("{name}: no floor"));
+        let sampled = sampled_lambda_min(&path, 4000);
+        assert!(
+            floor > 0.0 && floor <= sampled,
+            "{name}: {floor} vs {sampled}"
+        );
+        assert!(floor >= 0.01 * sampled, "{name}: {floor} vs {sampled}");
+    }
+}
+
 #[test]
 fn a_hand_written_model_gets_no_floor() {
     let pelican = eldyn_codegen::load(&dir().join("pelican.toml"), "pelican.toml").unwrap();

@@ -15,6 +15,10 @@
 //!   along z, so zᵀ(ω_p × r) = ω_pᵀ ℓ with ℓ = r × z constant:
 //!   |q̇| ≤ |v_b| + |v_p| + |ℓ| |ω_p|.
 //!
+//! Bodies joined by sliders share one angular velocity, so its weight is the sum of their
+//! μ_b (and below a chain of sliders from the fixed base it is zero, and drops out). For a
+//! parent without mass on a revolute joint from the base, the velocity of its frame origin,
+//! which lies on that joint's axis and is zero, takes the place of v_p, and r starts there.
 //! A joint that mimics another coordinate needs no row: the bodies it moves only add
 //! kinetic energy. With B the n × 2N matrix of these coefficients on y = (|ω_b|, |v_b|)_b and
 //! W the diagonal of the weights μ_b and m_b, |q̇|² ≤ |B y|² ≤ λmax(B W⁻¹ Bᵀ) yᵀ W y, hence
@@ -34,9 +38,9 @@
 //! the generated model, which are orthonormal only to rounding (to 10⁻¹³ where entries are
 //! snapped).
 //!
-//! Weights must be positive where they are needed: a coordinate whose body, or whose
-//! prismatic child's parent, has no mass or no rotational inertia about some axis gets no
-//! bound from here (`None`).
+//! Weights must be positive where they are needed: where a coordinate's body, or a
+//! slider's parent, has no mass or no rotational inertia about some axis that the rules
+//! above do not make up for, there is no bound from here (`None`).
 
 use super::interval::Interval;
 use super::linalg::{lambda_min_lower, sym_lambda_max_interval};
@@ -58,7 +62,18 @@ fn floor_of(bodies: &[FloorBody], n: usize) -> Option<f64> {
         return None;
     }
     let p = Interval::point;
-    // Column 2b is |ω_b|, column 2b + 1 is |v_b|.
+    // Bodies joined by sliders turn together: the angular velocity of body b is that of
+    // body spin[b], or zero (`None`) below a chain of sliders from the fixed base.
+    let mut spin: Vec<Option<usize>> = Vec::with_capacity(bodies.len());
+    for (b, body) in bodies.iter().enumerate() {
+        let s = match (body.prismatic, body.parent) {
+            (false, _) => Some(b),
+            (true, Some(parent)) => *spin.get(parent)?,
+            (true, None) => None,
+        };
+        spin.push(s);
+    }
+    // Column 2s is |ω| of the bodies turning with body s, column 2b + 1 is |v_b|.
     let mut rows: Vec<Vec<(usize, Interval)>> = vec![Vec::new(); n];
     let mut seen = vec![false; n];
     for (b, body) in bodies.iter().enumerate() {
@@ -78,14 +93,24 @@ fn floor_of(bodies: &[FloorBody], n: usize) -> Option<f64> {
         if body.prismatic {
             row.push((2 * b + 1, unit));
             if let Some(parent) = body.parent {
-                let lever = lever(body, &bodies[parent].com, &z) / norm;
-                row.push((2 * parent + 1, unit));
-                row.push((2 * parent, lever * unit));
+                let pb = &bodies[parent];
+                // The parent's point whose velocity enters: its centre of mass, or, for a
+                // massless parent on a revolute joint from the base, its frame origin,
+                // which lies on that joint's axis and does not move.
+                let anchored = pb.mass == 0.0 && !pb.prismatic && pb.parent.is_none();
+                let point = if anchored { [0.0; 3] } else { pb.com };
+                if !anchored {
+                    row.push((2 * parent + 1, unit));
+                }
+                if let Some(s) = spin[parent] {
+                    let lever = lever(body, &point, &z) / norm;
+                    row.push((2 * s, lever * unit));
+                }
             }
         } else {
             row.push((2 * b, unit));
-            if let Some(parent) = body.parent {
-                row.push((2 * parent, unit));
+            if let Some(s) = body.parent.and_then(|parent| spin[parent]) {
+                row.push((2 * s, unit));
             }
         }
     }
@@ -98,12 +123,16 @@ fn floor_of(bodies: &[FloorBody], n: usize) -> Option<f64> {
         if coefficient.hi == 0.0 || inv_w[c].is_some() {
             continue;
         }
-        let body = &bodies[c / 2];
         let w = if c % 2 == 0 {
-            let flat: Vec<f64> = body.inertia.iter().flatten().copied().collect();
-            lambda_min_lower(&flat, 3)
+            // Σ λmin(Ī) over the bodies that turn together.
+            let turning = bodies.iter().zip(&spin).filter(|(_, s)| **s == Some(c / 2));
+            let mu = turning.map(|(body, _)| {
+                let flat: Vec<f64> = body.inertia.iter().flatten().copied().collect();
+                p(lambda_min_lower(&flat, 3))
+            });
+            mu.reduce(|a, b| a + b).map_or(0.0, |w| w.lo)
         } else {
-            body.mass
+            bodies[c / 2].mass
         };
         if !(w.is_finite() && w > 0.0) {
             return None;
@@ -134,11 +163,12 @@ fn floor_of(bodies: &[FloorBody], n: usize) -> Option<f64> {
 }
 
 /// |ℓ| = |r × z| (an upper bound) for a prismatic body: r the offset from the parent's
-/// centre of mass `parent_com` to the body's at zero displacement, in the joint frame,
-/// Rᵀ(t − c_p) + c_b with the joint frame (R, t) in the parent's frame.
-fn lever(body: &FloorBody, parent_com: &[f64; 3], z: &[Interval; 3]) -> Interval {
+/// `point` (its centre of mass or its frame origin) to the body's centre of mass at zero
+/// displacement, in the joint frame, Rᵀ(t − point) + c_b with the joint frame (R, t) in
+/// the parent's frame.
+fn lever(body: &FloorBody, point: &[f64; 3], z: &[Interval; 3]) -> Interval {
     let p = Interval::point;
-    let d: [Interval; 3] = std::array::from_fn(|a| p(body.translation[a]) - p(parent_com[a]));
+    let d: [Interval; 3] = std::array::from_fn(|a| p(body.translation[a]) - p(point[a]));
     let r: [Interval; 3] = std::array::from_fn(|a| {
         (0..3).fold(p(body.com[a]), |acc, k| acc + p(body.rotation[k][a]) * d[k])
     });
@@ -238,14 +268,39 @@ mod tests {
     }
 
     #[test]
-    fn a_slider_off_its_parents_centre_of_mass_pays_for_the_lever() {
-        // Off the axis, ℓ ≠ 0 brings the parent's rotation into the bound: it stays below
-        // the exact λmin (the chain cannot rotate) and drops with the lever.
+    fn below_sliders_from_the_base_nothing_turns_and_the_lever_drops_out() {
+        // Centres of mass off the axes change nothing: no body of the chain can turn.
         let m = [2.0, 1.5, 0.5];
         let on = lambda_min_floor(&sliders(&m, [0.0, 0.0, 0.1])).unwrap();
-        let near = lambda_min_floor(&sliders(&m, [0.05, 0.0, 0.1])).unwrap();
-        let far = lambda_min_floor(&sliders(&m, [0.5, 0.0, 0.1])).unwrap();
-        assert!(far < near && near < on, "{far} {near} {on}");
-        assert!(far > 0.0);
+        let off = lambda_min_floor(&sliders(&m, [0.5, 0.0, 0.1])).unwrap();
+        assert_eq!(on, off);
+    }
+
+    /// A body of mass 3 turning about z from the base, and a slider of mass 1 along x on
+    /// it, its centre of mass `y` off the slide.
+    fn turret(y: f64) -> Model {
+        let s = format!(
+            "<robot name=\"t\"><link name=\"base\"/>\
+             <joint name=\"turn\" type=\"continuous\"><parent link=\"base\"/>\
+             <child link=\"turret\"/><axis xyz=\"0 0 1\"/></joint>\
+             <link name=\"turret\"><inertial><origin xyz=\"0.1 0 0\"/><mass value=\"3\"/>\
+             <inertia ixx=\"0.05\" iyy=\"0.05\" izz=\"0.05\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>\
+             </inertial></link>\
+             <joint name=\"slide\" type=\"prismatic\"><parent link=\"turret\"/>\
+             <child link=\"arm\"/><origin xyz=\"0 0 0.2\"/><axis xyz=\"1 0 0\"/>\
+             <limit lower=\"0\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\
+             <link name=\"arm\"><inertial><origin xyz=\"0 {y} 0\"/><mass value=\"1\"/>\
+             <inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>\
+             </inertial></link></robot>"
+        );
+        crate::load_str(&s, std::path::Path::new("t.urdf"), "t.urdf").expect("loads")
+    }
+
+    #[test]
+    fn a_slider_on_a_turning_body_pays_for_its_lever() {
+        // |ℓ| = |(t − c_p + c_b) × x| grows with the offset across the slide.
+        let near = lambda_min_floor(&turret(0.0)).unwrap();
+        let far = lambda_min_floor(&turret(0.5)).unwrap();
+        assert!(0.0 < far && far < near, "{far} {near}");
     }
 }
