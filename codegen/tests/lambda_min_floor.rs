@@ -65,6 +65,20 @@ fn the_panda_floor_agrees_with_the_formula_on_pinocchios_inertias() {
     assert!((floor - pinocchio).abs() <= 1e-9 * pinocchio, "{floor}");
 }
 
+/// The floor of the description at `path` is positive, below λmin of the reference M at
+/// `samples` configurations and not vacuous (at least 1 % of the smallest).
+fn floor_holds(path: &Path, samples: usize) {
+    let file = path.file_name().unwrap().to_str().unwrap();
+    let model = eldyn_codegen::load(path, file).unwrap();
+    let floor = lambda_min_floor(&model).unwrap_or_else(|| panic!("{file}: no floor"));
+    let sampled = sampled_lambda_min(path, samples);
+    assert!(
+        floor > 0.0 && floor <= sampled,
+        "{file}: {floor} vs {sampled}"
+    );
+    assert!(floor >= 0.01 * sampled, "{file}: {floor} vs {sampled}");
+}
+
 #[test]
 fn trees_with_prismatic_and_mimic_joints_get_a_floor_below_every_sampled_lambda_min() {
     // The bundled arm's fingers slide; the fixtures have sliders in branches, a skewed
@@ -79,15 +93,7 @@ fn trees_with_prismatic_and_mimic_joints_get_a_floor_below_every_sampled_lambda_
         fixtures.join("three_finger_hand.urdf"),
         fixtures.join("xarm7_friction.urdf"),
     ] {
-        let file = path.file_name().unwrap().to_str().unwrap();
-        let model = eldyn_codegen::load(&path, file).unwrap();
-        let floor = lambda_min_floor(&model).unwrap_or_else(|| panic!("{file}: no floor"));
-        let sampled = sampled_lambda_min(&path, 2000);
-        assert!(
-            floor > 0.0 && floor <= sampled,
-            "{file}: {floor} vs {sampled}"
-        );
-        assert!(floor >= 0.01 * sampled, "{file}: {floor} vs {sampled}");
+        floor_holds(&path, 2000);
     }
     // One slider of mass 2 from the base: M = 2, and the bound is exact.
     let path = fixtures.join("slider1.urdf");
@@ -149,15 +155,7 @@ fn sliders_on_turning_and_massless_links_get_a_floor_below_every_sampled_lambda_
         link("arm", 1.0, 0.001, "0 1 0"),
     );
     for (name, urdf) in [("torso.urdf", torso), ("turret.urdf", turret)] {
-        let path = scratch(name, &urdf);
-        let model = eldyn_codegen::load(&path, name).unwrap();
-        let floor = lambda_min_floor(&model).unwrap_or_else(|| panic!("{name}: no floor"));
-        let sampled = sampled_lambda_min(&path, 4000);
-        assert!(
-            floor > 0.0 && floor <= sampled,
-            "{name}: {floor} vs {sampled}"
-        );
-        assert!(floor >= 0.01 * sampled, "{name}: {floor} vs {sampled}");
+        floor_holds(&scratch(name, &urdf), 4000);
     }
 }
 
