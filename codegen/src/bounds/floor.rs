@@ -27,9 +27,9 @@
 //!
 //! For revolute joints alone, B is the difference matrix of the tree (row b: e_b + e_p(b),
 //! which has the singular values of e_b − e_p(b)), and the bound is the exact λmin of a
-//! chain of massless links with isotropic inertias on parallel axes; for prismatic joints
-//! alone on parallel axes with their centres of mass on them (ℓ = 0), it is the exact λmin
-//! of that chain of masses. Otherwise the bound ignores the directions of the axes (its
+//! chain of massless links with isotropic inertias on parallel axes; for sliders in series
+//! from the base on parallel axes, wherever their centres of mass, it is the exact λmin of
+//! that chain of masses. Otherwise the bound ignores the directions of the axes (its
 //! worst case lines every one up), so it is loose, but it is positive whenever every
 //! weight it needs is, where the branch-and-bound over the configurations needs M to
 //! within about 10⁻³ of its scale over every box and does not certify a positive λmin on
