@@ -205,9 +205,10 @@ fn laws_without_conditions_say_so_and_bad_input_exits_2() {
 }
 
 #[test]
-fn an_arm_whose_lambda_min_is_not_certified_reports_it() {
-    // The gripper arm's prismatic fingers leave it without the configuration-independent
-    // bound, and branch-and-bound does not certify λmin{M} > 0 over its five coordinates.
+fn the_arms_lambda_min_is_certified_positive_so_pids_kv_bound_is_finite() {
+    // The gripper arm's sliding fingers are covered by the configuration-independent
+    // bound (branch-and-bound does not certify λmin{M} > 0 over its five coordinates):
+    // (9.10) is finite, it is the formula of its constants, and these gains meet it.
     let args = [
         "--controller",
         "pid",
@@ -220,15 +221,13 @@ fn an_arm_whose_lambda_min_is_not_certified_reports_it() {
     ];
     let v = json(&[&["check", "gripper_arm"][..], &args].concat());
     let c = condition(&v, "kv_bound");
-    assert_eq!(c["holds"], false);
-    assert_eq!(c["rhs"], serde_json::Value::Null, "+∞ in JSON");
-    assert!(
-        c["note"]
-            .as_str()
-            .unwrap()
-            .starts_with("λmin{M} is not certified positive"),
-        "{c}"
-    );
+    let k = &c["constants"];
+    let lambda_min = num(&k["lambda_min_M"]);
+    assert!(lambda_min > 4e-4, "{c}");
+    let expected = 1.0 / (100.0 - num(&k["k_g"])) * num(&k["lambda_max_M"]).powi(2) / lambda_min;
+    assert!((num(&c["rhs"]) - expected).abs() <= 1e-12 * expected, "{c}");
+    assert_eq!(c["holds"], true, "{c}");
+    assert!(c.get("note").is_none_or(|n| n.is_null()), "{c}");
     // The PUMA 560's λmin{M} is certified positive (from its rotational inertias), so (9.10)
     // is a finite bound, and these gains fail it.
     let v = json(&[&["check", "puma560"][..], &args].concat());

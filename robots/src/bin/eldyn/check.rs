@@ -926,3 +926,48 @@ fn upper_bound_on_eps0(
         below: true,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bound_over_a_lambda_min_not_certified_positive_is_infinite() {
+        // (9.10) divides by λmin{M}: with λmin{M} certified only ≥ −0.13 it cannot hold,
+        // and its right-hand side is +∞ (null in JSON), with a note saying why.
+        let i = Inequality::greater(20.0, 5.0);
+        let uncertified = ModelBounds {
+            lambda_min_m: -0.13,
+            ..ModelBounds::default()
+        };
+        let c = both(
+            "kv_bound",
+            "",
+            "",
+            (&i, &uncertified),
+            Some((&i, &uncertified)),
+            &|_| Vec::new(),
+        );
+        let c = needs_lambda_min(c, &uncertified);
+        for s in [&c.tight, c.textbook.as_ref().unwrap()] {
+            assert_eq!(s.rhs, f64::INFINITY);
+            assert!(!s.holds);
+        }
+        assert_eq!(side_json(&c.tight)["rhs"], Value::Null);
+        let note = c.note.expect("a note");
+        assert!(
+            note.starts_with("λmin{M} is not certified positive"),
+            "{note}"
+        );
+        // Certified positive, the condition is the runtime's.
+        let certified = ModelBounds {
+            lambda_min_m: 4e-4,
+            ..ModelBounds::default()
+        };
+        let c = needs_lambda_min(
+            both("kv_bound", "", "", (&i, &certified), None, &|_| Vec::new()),
+            &certified,
+        );
+        assert_eq!((c.tight.rhs, c.tight.holds, c.note), (5.0, true, None));
+    }
+}
