@@ -160,6 +160,43 @@ fn sliders_on_turning_and_massless_links_get_a_floor_below_every_sampled_lambda_
 }
 
 #[test]
+fn a_slider_without_limits_leaves_lambda_min_to_the_floor() {
+    // A boom turning about the vertical with a telescope sliding along it, no limits on
+    // the slide: M depends on the slide without bound, so the search has nothing to bound
+    // λmin over and λmax is unbounded, while the floor holds at every q.
+    let dh = "name = \"telescope\"\nconvention = \"modified\"\n\
+        [[joint]]\nname = \"turn\"\ntype = \"revolute\"\na = 0.0\nalpha = 0.0\nd = 0.5\n\
+        mass = 3.0\ncom = [0.1, 0.0, 0.0]\ninertia = [0.02, 0.03, 0.03, 0.0, 0.0, 0.0]\n\
+        [[joint]]\nname = \"reach\"\ntype = \"prismatic\"\na = 0.0\n\
+        alpha = -1.5707963267948966\nd = 0.2\n\
+        mass = 1.0\ncom = [0.0, 0.05, 0.0]\ninertia = [0.01, 0.01, 0.002, 0.0, 0.0, 0.0]\n";
+    let path = scratch("telescope.dh.toml", dh);
+    let mut model = eldyn_codegen::load(&path, "telescope.dh.toml").unwrap();
+    let floor = lambda_min_floor(&model).expect("a floor");
+    let dynamics = model.dynamics();
+    let b = eldyn_codegen::bounds::compute_bounds(
+        &model,
+        &dynamics,
+        &eldyn_codegen::bounds::BoundsOptions {
+            max_boxes: 50,
+            ..Default::default()
+        },
+    );
+    assert!(
+        b.tight.lambda_max.certified().is_none(),
+        "{:?}",
+        b.tight.lambda_max
+    );
+    let eldyn_codegen::bounds::Value::Certified { certified, sampled } = b.tight.lambda_min else {
+        panic!("λmin: {:?}", b.tight.lambda_min)
+    };
+    assert_eq!(certified, floor);
+    // Sampled at the slide's zero, and no configuration goes below the floor.
+    assert!(floor <= sampled, "{floor} {sampled}");
+    floor_holds(&path, 2000);
+}
+
+#[test]
 fn a_hand_written_model_gets_no_floor() {
     let pelican = eldyn_codegen::load(&dir().join("pelican.toml"), "pelican.toml").unwrap();
     assert_eq!(lambda_min_floor(&pelican), None, "it is not a tree");

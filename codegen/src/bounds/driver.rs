@@ -287,13 +287,19 @@ pub fn compute_bounds_with_progress(
     } else {
         None
     };
-    let lambda_min = match &values[6] {
+    let lambda_min = match (&values[6], floor) {
         // 0 - c rather than -c: an exact zero is +0, not -0.
-        Ok((c, s)) => Value::Certified {
+        (Ok((c, s)), _) => Value::Certified {
             certified: floor.map_or(0.0 - c, |f| f.max(0.0 - c)),
             sampled: 0.0 - s,
         },
-        Err(e) => Value::Unbounded(e.clone()),
+        // The search needs every coordinate M depends on to be bounded; the floor holds
+        // at every q, and λmin of M at one point of the domain is the value attained.
+        (Err(_), Some(f)) => Value::Certified {
+            certified: f,
+            sampled: lambda_min_at_a_point(&ctx),
+        },
+        (Err(e), None) => Value::Unbounded(e.clone()),
     };
     let k_m_prime = match (&lambda_max, &lambda_min) {
         // A non-symmetric M: sup‖M(q)‖₂ is its own search.
@@ -346,4 +352,18 @@ pub fn compute_bounds_with_progress(
         residual,
         stats,
     }
+}
+
+/// λmin of M at the middle of the domain box, 0 along a coordinate without limits.
+fn lambda_min_at_a_point(ctx: &Ctx) -> f64 {
+    let model = ctx.model;
+    let n = model.dof();
+    let mut vars = ctx.var_pt.clone();
+    for (k, d) in ctx.domain.iter().enumerate() {
+        vars[model.q[k].index()] = d.map_or(0.0, |(lo, hi)| 0.5 * (lo + hi));
+    }
+    let m = crate::expr::Evaluator::new(ctx.graph, &model.mass).eval(ctx.graph, &vars);
+    super::linalg::sym_eigenvalues(&m, n)
+        .into_iter()
+        .fold(f64::INFINITY, f64::min)
 }

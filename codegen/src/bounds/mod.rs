@@ -71,7 +71,9 @@
 //! global when the model is 2π-periodic in that coordinate (as models built from `sin` and
 //! `cos` of joint angles are); for other dependencies they hold over [−π, π] only.
 //! Prismatic and generic coordinates use their limits; a quantity that depends on such a
-//! coordinate without limits is [`Value::Unbounded`]. A quantity that does not depend on a
+//! coordinate without limits is [`Value::Unbounded`], but for λmin{M} of a tree, which
+//! [`floor`] bounds at every q (sampled then at the middle of the domain, 0 along a
+//! coordinate without limits). A quantity that does not depend on a
 //! coordinate ignores it (so an unlimited coordinate is harmless there).
 //!
 //! # Parameters
