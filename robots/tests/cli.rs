@@ -990,6 +990,44 @@ fn a_description_with_a_massless_joint_is_warned_about_and_bounded_exactly() {
 }
 
 #[test]
+fn bounds_of_a_slide_without_limits_certify_lambda_min_from_the_floor() {
+    // A boom turning about the vertical with a telescope sliding along it, no limits on the
+    // slide: λmax{M} does not exist, λmin{M} is the configuration-independent bound.
+    let dir = std::env::temp_dir().join(format!("eldyn-cli-telescope-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("telescope.dh.toml");
+    std::fs::write(
+        &file,
+        "name = \"telescope\"\nconvention = \"modified\"\n\
+         [[joint]]\nname = \"turn\"\ntype = \"revolute\"\na = 0.0\nalpha = 0.0\nd = 0.5\n\
+         mass = 3.0\ncom = [0.1, 0.0, 0.0]\ninertia = [0.02, 0.03, 0.03, 0.0, 0.0, 0.0]\n\
+         [[joint]]\nname = \"reach\"\ntype = \"prismatic\"\na = 0.0\n\
+         alpha = -1.5707963267948966\nd = 0.2\n\
+         mass = 1.0\ncom = [0.0, 0.05, 0.0]\ninertia = [0.01, 0.01, 0.002, 0.0, 0.0, 0.0]\n",
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    let v = json(&eldyn(&["bounds", path, "--max-boxes", "20", "--json"]));
+    assert!(v["tight"]["lambda_max"]["unbounded"].is_string(), "{v}");
+    let lambda_min = &v["tight"]["lambda_min"];
+    assert!(num(&lambda_min["certified"]) > 0.0, "{v}");
+    assert!(
+        num(&lambda_min["sampled"]) >= num(&lambda_min["certified"]),
+        "{v}"
+    );
+    let out = eldyn(&["bounds", path, "--max-boxes", "20"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success()
+            && text.contains(
+                "lambda_min is the bound from the bodies' masses and rotational inertias"
+            ),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn bounds_says_when_lambda_min_comes_from_the_masses_and_rotational_inertias() {
     let line = "lambda_min is the bound from the bodies' masses and rotational inertias";
     let out = eldyn(&["bounds", "puma560", "--max-boxes", "10"]);

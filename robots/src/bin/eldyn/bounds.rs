@@ -361,7 +361,7 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
             outln!(
                 "lambda_min is the bound from the bodies' masses and rotational inertias, which \
                  holds at every q (1/λmax(B W⁻¹ Bᵀ), see README \"Bound constants\"); the \
-                 search's own bound is lower."
+                 search's own bound, where it has one, is lower."
             );
         } else if *certified == 0.0 && !model.massless_coordinates().is_empty() {
             outln!("lambda_min is exactly 0: some coordinate moves no mass (see the warning).");
