@@ -161,16 +161,10 @@ fn sliders_on_turning_and_massless_links_get_a_floor_below_every_sampled_lambda_
 
 #[test]
 fn a_slider_without_limits_leaves_lambda_min_to_the_floor() {
-    // A boom turning about the vertical with a telescope sliding along it, no limits on
-    // the slide: M depends on the slide without bound, so the search has nothing to bound
-    // λmin over and λmax is unbounded, while the floor holds at every q.
-    let dh = "name = \"telescope\"\nconvention = \"modified\"\n\
-        [[joint]]\nname = \"turn\"\ntype = \"revolute\"\na = 0.0\nalpha = 0.0\nd = 0.5\n\
-        mass = 3.0\ncom = [0.1, 0.0, 0.0]\ninertia = [0.02, 0.03, 0.03, 0.0, 0.0, 0.0]\n\
-        [[joint]]\nname = \"reach\"\ntype = \"prismatic\"\na = 0.0\n\
-        alpha = -1.5707963267948966\nd = 0.2\n\
-        mass = 1.0\ncom = [0.0, 0.05, 0.0]\ninertia = [0.01, 0.01, 0.002, 0.0, 0.0, 0.0]\n";
-    let path = scratch("telescope.dh.toml", dh);
+    // The slide has no limits: the search has nothing to bound λmin over and λmax is
+    // unbounded, while the floor holds at every q.
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/unlimited/telescope.dh.toml");
     let mut model = eldyn_codegen::load(&path, "telescope.dh.toml").unwrap();
     let floor = lambda_min_floor(&model).expect("a floor");
     let dynamics = model.dynamics();

@@ -991,21 +991,10 @@ fn a_description_with_a_massless_joint_is_warned_about_and_bounded_exactly() {
 
 #[test]
 fn bounds_of_a_slide_without_limits_certify_lambda_min_from_the_floor() {
-    // A boom turning about the vertical with a telescope sliding along it, no limits on the
-    // slide: λmax{M} does not exist, λmin{M} is the configuration-independent bound.
-    let dir = std::env::temp_dir().join(format!("eldyn-cli-telescope-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("telescope.dh.toml");
-    std::fs::write(
-        &file,
-        "name = \"telescope\"\nconvention = \"modified\"\n\
-         [[joint]]\nname = \"turn\"\ntype = \"revolute\"\na = 0.0\nalpha = 0.0\nd = 0.5\n\
-         mass = 3.0\ncom = [0.1, 0.0, 0.0]\ninertia = [0.02, 0.03, 0.03, 0.0, 0.0, 0.0]\n\
-         [[joint]]\nname = \"reach\"\ntype = \"prismatic\"\na = 0.0\n\
-         alpha = -1.5707963267948966\nd = 0.2\n\
-         mass = 1.0\ncom = [0.0, 0.05, 0.0]\ninertia = [0.01, 0.01, 0.002, 0.0, 0.0, 0.0]\n",
-    )
-    .unwrap();
+    // The telescope's slide has no limits: λmax{M} does not exist, λmin{M} is the
+    // configuration-independent bound.
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/unlimited/telescope.dh.toml");
     let path = file.to_str().unwrap();
     let v = json(&eldyn(&["bounds", path, "--max-boxes", "20", "--json"]));
     assert!(v["tight"]["lambda_max"]["unbounded"].is_string(), "{v}");
@@ -1024,7 +1013,6 @@ fn bounds_of_a_slide_without_limits_certify_lambda_min_from_the_floor() {
             ),
         "{text}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -43,7 +43,9 @@
 //! above do not make up for, there is no bound from here (`None`).
 
 use super::interval::Interval;
-use super::linalg::{lambda_min_lower, sym_lambda_max_interval};
+use super::linalg::{
+    lambda_min_lower, sym_lambda_max_interval, vector_norm_lower, vector_norm_upper,
+};
 use crate::model::{FloorBody, Model};
 
 /// The relative margin for rotations that are orthonormal to rounding only.
@@ -83,12 +85,12 @@ fn floor_of(bodies: &[FloorBody], n: usize) -> Option<f64> {
         }
         seen[k] = true;
         let z = body.axis.map(p);
-        let norm = (z[0] * z[0] + z[1] * z[1] + z[2] * z[2]).sqrt();
-        if norm.lo.is_nan() || norm.lo <= 0.0 {
+        let norm = vector_norm_lower(&z);
+        if norm.is_nan() || norm <= 0.0 {
             return None;
         }
         // 1/|z|: the rate is the component along the unit axis, divided by |z|.
-        let unit = p(1.0) / norm;
+        let unit = p(1.0) / p(norm);
         let row = &mut rows[k];
         if body.prismatic {
             row.push((2 * b + 1, unit));
@@ -103,7 +105,7 @@ fn floor_of(bodies: &[FloorBody], n: usize) -> Option<f64> {
                     row.push((2 * parent + 1, unit));
                 }
                 if let Some(s) = spin[parent] {
-                    let lever = lever(body, &point, &z) / norm;
+                    let lever = p(lever(body, &point, &z)) / p(norm);
                     row.push((2 * s, lever * unit));
                 }
             }
@@ -162,11 +164,11 @@ fn floor_of(bodies: &[FloorBody], n: usize) -> Option<f64> {
     (floor > 0.0).then_some(floor)
 }
 
-/// |ℓ| = |r × z| (an upper bound) for a prismatic body: r the offset from the parent's
+/// An upper bound of |ℓ| = |r × z| for a prismatic body: r the offset from the parent's
 /// `point` (its centre of mass or its frame origin) to the body's centre of mass at zero
 /// displacement, in the joint frame, Rᵀ(t − point) + c_b with the joint frame (R, t) in
 /// the parent's frame.
-fn lever(body: &FloorBody, point: &[f64; 3], z: &[Interval; 3]) -> Interval {
+fn lever(body: &FloorBody, point: &[f64; 3], z: &[Interval; 3]) -> f64 {
     let p = Interval::point;
     let d: [Interval; 3] = std::array::from_fn(|a| p(body.translation[a]) - p(point[a]));
     let r: [Interval; 3] = std::array::from_fn(|a| {
@@ -177,8 +179,7 @@ fn lever(body: &FloorBody, point: &[f64; 3], z: &[Interval; 3]) -> Interval {
         r[2] * z[0] - r[0] * z[2],
         r[0] * z[1] - r[1] * z[0],
     ];
-    let norm = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
-    Interval::new(0.0, norm.hi)
+    vector_norm_upper(&l)
 }
 
 #[cfg(test)]
