@@ -287,6 +287,62 @@ fn undeclared_namespace_prefixes_are_accepted() {
     assert!(e.contains(&format!("line.urdf:1:{col}")), "{e}");
 }
 
+/// A document type declaration is XML 1.0 and TinyXML skips it: a file with one, with an
+/// internal subset that declares entities (one with a `>` in its value) and an attribute
+/// list, and a predefined entity and a character reference in a name, is read as the
+/// same file without it. A reference to the declared entity is a located error naming it
+/// (neither TinyXML nor `urdf-rs` expands it), and so is an entity that expands into a
+/// billion characters.
+#[test]
+fn a_document_type_declaration_is_read_past() {
+    let body = r#"<link name="base"/><link name="l&amp;1"><inertial><mass value="2"/>
+      <inertia ixx="0.03" iyy="0.04" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j&#49;" type="continuous"><parent link="base"/><child link="l&amp;1"/>
+  <origin xyz="0 0 0.4"/></joint>"#;
+    let plain = parse_urdf(&format!(r#"<robot name="a">{body}</robot>"#), "p.urdf").unwrap();
+    assert_eq!(plain.bodies[0].joint.name, "j1");
+    let dtd = r#"<?xml version="1.0"?>
+<!DOCTYPE robot [
+  <!ENTITY height "0.4">
+  <!ENTITY arrow "a > b">
+  <!ATTLIST robot note CDATA #IMPLIED>
+]>
+"#;
+    let text = format!(r#"{dtd}<robot name="a">{body}</robot>"#);
+    assert!(roxmltree::Document::parse(&text).is_err());
+    let t = parse_urdf(&text, "dtd.urdf").unwrap_or_else(|e| panic!("{e}"));
+    assert_same_tree(&plain, &t);
+    let bare = format!("<!DOCTYPE robot>\n<robot name=\"a\">{body}</robot>");
+    assert_same_tree(&plain, &parse_urdf(&bare, "bare.urdf").unwrap());
+
+    let used = text.replace(r#"xyz="0 0 0.4""#, r#"xyz="0 0 &height;""#);
+    let e = parse_urdf(&used, "used.urdf").unwrap_err().to_string();
+    let line = used[..used.find("&height;").unwrap()].lines().count();
+    let col = used
+        .lines()
+        .nth(line - 1)
+        .unwrap()
+        .find("&height;")
+        .unwrap()
+        + 1;
+    assert!(
+        e.starts_with(&format!(
+            "used.urdf:{line}:{col}: `&height;` refers to an entity"
+        )),
+        "{e}"
+    );
+
+    let mut laughs = String::from("<!DOCTYPE robot [\n<!ENTITY l0 \"ha\">\n");
+    for k in 1..10 {
+        let prev = format!("&l{};", k - 1).repeat(10);
+        laughs.push_str(&format!("<!ENTITY l{k} \"{prev}\">\n"));
+    }
+    laughs.push_str("]>\n<robot name=\"&l9;\"><link name=\"b\"/></robot>\n");
+    let e = parse_urdf(&laughs, "laughs.urdf").unwrap_err().to_string();
+    assert!(e.starts_with("laughs.urdf:3:"), "{e}");
+    assert!(e.contains("malformed XML"), "{e}");
+}
+
 /// An inertia whose principal moments break the triangle inequality (0.1 + 0.1 < 0.3) is
 /// positive semidefinite and valid URDF: it is used as given. The joint turns about the
 /// default axis x, so M = Ixx + m·0.1² whatever q.

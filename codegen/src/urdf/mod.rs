@@ -20,9 +20,11 @@
 //! `<calibration>` and `<safety_controller>`, and the `<axis>`, `<limit>` and
 //! `<mimic>` of a fixed joint, which the specification says fixed joints do not use.
 //! Namespace prefixes used without a declaration (Gazebo's `<sensor:camera>`), which
-//! the TinyXML reader of ROS accepts, are declared before parsing (see `prefixes`).
+//! the TinyXML reader of ROS accepts, are declared before parsing (see `prefixes`), and a
+//! document type declaration is read past as TinyXML reads past it (see `doctype`).
 
 mod convert;
+mod doctype;
 mod prefixes;
 mod raw;
 mod source;
@@ -36,10 +38,10 @@ use crate::tree::RigidBodyTree;
 pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError> {
     // Parsed once; again only when a namespace prefix must be declared first.
     let mut declared = prefixes::Declared::unchanged(text);
-    let doc = match roxmltree::Document::parse(text) {
+    let doc = match parse_xml(text) {
         Err(roxmltree::Error::UnknownNamespace(..)) => {
             declared = prefixes::declare_unbound(text);
-            roxmltree::Document::parse(&declared.text)
+            parse_xml(&declared.text)
         }
         first => first,
     }
@@ -68,6 +70,18 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
             ),
         ));
     }
+    if let Some((at, name)) = doctype::first_declared_reference(text) {
+        return Err(FrontendError::new(
+            file,
+            src.pos_at(at),
+            "",
+            "",
+            format!(
+                "`&{name};` refers to an entity of the document type declaration, which URDF \
+                 readers do not expand; write its value in place"
+            ),
+        ));
+    }
     let index = raw::scan(&src)?;
     let bodies = index.links.len().max(index.joints.len());
     if bodies > crate::limits::MAX_BODIES {
@@ -92,14 +106,27 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
     convert::to_tree(&src, &index, &robot)
 }
 
+/// `roxmltree`'s parse with a document type declaration allowed: XML 1.0 permits one, and
+/// TinyXML, which ROS reads URDF with, accepts it. Entities declared in its internal
+/// subset are expanded, within `roxmltree`'s limits on nested and repeated expansion.
+pub(crate) fn parse_xml(text: &str) -> Result<roxmltree::Document<'_>, roxmltree::Error> {
+    let options = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..roxmltree::ParsingOptions::default()
+    };
+    roxmltree::Document::parse_with_options(text, options)
+}
+
 /// The text with every element that does not enter the dynamics blanked out (newlines
 /// kept), for `urdf-rs`, which would otherwise refuse the file over a geometry, a colour
 /// or a fixed joint's axis that the dynamics never uses: a link's `<visual>` and
 /// `<collision>`, the robot's `<material>`, a joint's `<calibration>` and
-/// `<safety_controller>`, and a fixed joint's `<axis>`, `<limit>` and `<mimic>`.
+/// `<safety_controller>`, and a fixed joint's `<axis>`, `<limit>` and `<mimic>`; and the
+/// document type declaration, whose internal subset `urdf-rs` does not always read (the
+/// file refers to none of its entities by then, see `doctype`).
 fn without_unused(text: &str, doc: &roxmltree::Document) -> String {
     let root = doc.root_element();
-    let mut ranges = Vec::new();
+    let mut ranges: Vec<std::ops::Range<usize>> = doctype::declaration(text).into_iter().collect();
     fn elements<'a, 'i>(
         node: roxmltree::Node<'a, 'i>,
     ) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> {
@@ -139,8 +166,8 @@ fn without_unused(text: &str, doc: &roxmltree::Document) -> String {
             }
         }
     }
-    // Each range runs from an element's `<` to its closing `>`, so only whole characters
-    // were replaced, by ASCII spaces.
+    // Each range runs from an element's or the declaration's `<` to its closing `>`, so
+    // only whole characters were replaced, by ASCII spaces.
     String::from_utf8(bytes).unwrap_or_else(|_| text.to_owned())
 }
 

@@ -60,7 +60,7 @@ pub(crate) fn declare_unbound(text: &str) -> Declared<'_> {
             Some(at) => insert(text, at, &declarations),
             None => Cow::Borrowed(text),
         };
-        match roxmltree::Document::parse(&candidate) {
+        match super::parse_xml(&candidate) {
             Ok(_) if at.is_none() => return unchanged,
             Ok(_) => break,
             Err(roxmltree::Error::UnknownNamespace(prefix, _))
