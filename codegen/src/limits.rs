@@ -157,6 +157,46 @@ pub fn check_terms(model: &crate::Model) -> Result<(), Diagnostic> {
     Ok(())
 }
 
+/// One past the first occurrence of `pat` in `b` at or after `from`, or the end of `b`.
+fn after(b: &[u8], from: usize, pat: &[u8]) -> usize {
+    b.get(from..)
+        .and_then(|rest| rest.windows(pat.len()).position(|w| w == pat))
+        .map_or(b.len(), |p| from + p + pat.len())
+}
+
+/// Where the comment, CDATA section, processing instruction or declaration (`<!…>`) that
+/// starts at `b[i]` ends: one past its closing `>`, or the end of the text. `None` when
+/// none starts there. A declaration's internal subset in brackets may hold `>`, and its
+/// quoted literals `[`, `]` and `>`.
+pub(crate) fn xml_skip_markup(b: &[u8], i: usize) -> Option<usize> {
+    let rest = b.get(i..)?;
+    if rest.starts_with(b"<!--") {
+        Some(after(b, i + 4, b"-->"))
+    } else if rest.starts_with(b"<![CDATA[") {
+        Some(after(b, i + 9, b"]]>"))
+    } else if rest.starts_with(b"<?") {
+        Some(after(b, i + 2, b"?>"))
+    } else if rest.starts_with(b"<!") {
+        let mut j = i + 2;
+        let (mut bracket, mut quote) = (0usize, None);
+        while j < b.len() {
+            match (quote, b[j]) {
+                (Some(q), c) if c == q => quote = None,
+                (Some(_), _) => {}
+                (None, b'"' | b'\'') => quote = Some(b[j]),
+                (None, b'[') => bracket += 1,
+                (None, b']') => bracket = bracket.saturating_sub(1),
+                (None, b'>') if bracket == 0 => break,
+                _ => {}
+            }
+            j += 1;
+        }
+        Some((j + 1).min(b.len()))
+    } else {
+        None
+    }
+}
+
 /// Byte offset of the first place where XML elements in `text` nest deeper than `max`, in
 /// one linear pass without recursion.
 ///
@@ -168,42 +208,17 @@ pub fn xml_too_deep(text: &str, max: usize) -> Option<usize> {
     let b = text.as_bytes();
     let mut depth = 0usize;
     let mut i = 0;
-    let find = |from: usize, pat: &[u8]| -> usize {
-        b[from..]
-            .windows(pat.len())
-            .position(|w| w == pat)
-            .map_or(b.len(), |p| from + p + pat.len())
-    };
     while i < b.len() {
         if b[i] != b'<' {
             i += 1;
             continue;
         }
         let start = i;
-        let rest = &b[i..];
-        if rest.starts_with(b"<!--") {
-            i = find(i + 4, b"-->");
-        } else if rest.starts_with(b"<![CDATA[") {
-            i = find(i + 9, b"]]>");
-        } else if rest.starts_with(b"<?") {
-            i = find(i + 2, b"?>");
-        } else if rest.starts_with(b"<!") {
-            // A declaration; an internal DTD subset in brackets may contain `>`.
-            let mut j = i + 2;
-            let mut bracket = 0usize;
-            while j < b.len() {
-                match b[j] {
-                    b'[' => bracket += 1,
-                    b']' => bracket = bracket.saturating_sub(1),
-                    b'>' if bracket == 0 => break,
-                    _ => {}
-                }
-                j += 1;
-            }
-            i = j + 1;
-        } else if rest.starts_with(b"</") {
+        if let Some(end) = xml_skip_markup(b, i) {
+            i = end;
+        } else if b[i..].starts_with(b"</") {
             depth = depth.saturating_sub(1);
-            i = find(i + 2, b">");
+            i = after(b, i + 2, b">");
         } else {
             // A start tag: skip to its end, across quoted attribute values.
             let mut j = i + 1;

@@ -11,6 +11,8 @@
 
 use std::ops::Range;
 
+use crate::limits::xml_skip_markup;
+
 /// What a scan of the text found first.
 enum Found<'t> {
     /// The document type declaration (from `<!` to its closing `>`).
@@ -20,51 +22,25 @@ enum Found<'t> {
 }
 
 /// Scans `text` for declarations and entity references outside comments, CDATA sections
-/// and processing instructions; `want` picks what to stop at.
+/// and processing instructions; `want` picks what to stop at. A reference inside a
+/// declaration is part of an entity's value, not of the document.
 fn scan<'t>(text: &'t str, want: impl Fn(&Found<'t>) -> bool) -> Option<Found<'t>> {
     const PREDEFINED: [&str; 5] = ["lt", "gt", "amp", "apos", "quot"];
     let b = text.as_bytes();
-    let after = |from: usize, pat: &[u8]| -> usize {
-        b[from.min(b.len())..]
-            .windows(pat.len())
-            .position(|w| w == pat)
-            .map_or(b.len(), |p| from + p + pat.len())
-    };
     let mut i = 0;
     while i < b.len() {
-        let rest = &b[i..];
-        if rest.starts_with(b"<!--") {
-            i = after(i + 4, b"-->");
-        } else if rest.starts_with(b"<![CDATA[") {
-            i = after(i + 9, b"]]>");
-        } else if rest.starts_with(b"<?") {
-            i = after(i + 2, b"?>");
-        } else if rest.starts_with(b"<!") {
-            // A declaration; its internal subset in brackets may hold `>` and quotes, and
-            // a reference inside it is part of an entity's value, not of the document.
-            let mut j = i + 2;
-            let (mut bracket, mut quote) = (0usize, None);
-            while j < b.len() {
-                match (quote, b[j]) {
-                    (Some(q), c) if c == q => quote = None,
-                    (Some(_), _) => {}
-                    (None, b'"' | b'\'') => quote = Some(b[j]),
-                    (None, b'[') => bracket += 1,
-                    (None, b']') => bracket = bracket.saturating_sub(1),
-                    (None, b'>') if bracket == 0 => break,
-                    _ => {}
-                }
-                j += 1;
-            }
-            let end = (j + 1).min(b.len());
+        if let Some(end) = xml_skip_markup(b, i) {
             let found = Found::Doctype(i..end);
-            if rest.starts_with(b"<!DOCTYPE") && want(&found) {
+            if b[i..].starts_with(b"<!DOCTYPE") && want(&found) {
                 return Some(found);
             }
             i = end;
         } else if b[i] == b'&' && b.get(i + 1) != Some(&b'#') {
-            let end = after(i + 1, b";");
-            let name = text.get(i + 1..end.saturating_sub(1)).unwrap_or("");
+            let end = b[i..]
+                .iter()
+                .position(|&c| c == b';')
+                .map_or(b.len(), |p| i + p);
+            let name = text.get(i + 1..end).unwrap_or("");
             let found = Found::Reference(i, name);
             if !PREDEFINED.contains(&name) && want(&found) {
                 return Some(found);

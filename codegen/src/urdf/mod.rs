@@ -59,23 +59,12 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<RigidBodyTree, FrontendError
     let src = source::Source::new(file, &doc, declared.shift);
     // urdf-rs (serde-xml-rs) recurses once per element level: refuse deep documents first.
     if let Some(at) = crate::limits::xml_too_deep(text, crate::limits::MAX_XML_DEPTH) {
-        return Err(FrontendError::new(
-            file,
-            src.pos_at(at),
-            "",
-            "",
-            format!(
-                "XML elements nested deeper than {} levels",
-                crate::limits::MAX_XML_DEPTH
-            ),
-        ));
+        let max = crate::limits::MAX_XML_DEPTH;
+        return Err(src.error_at(at, format!("XML elements nested deeper than {max} levels")));
     }
     if let Some((at, name)) = doctype::first_declared_reference(text) {
-        return Err(FrontendError::new(
-            file,
-            src.pos_at(at),
-            "",
-            "",
+        return Err(src.error_at(
+            at,
             format!(
                 "`&{name};` refers to an entity of the document type declaration, which URDF \
                  readers do not expand; write its value in place"

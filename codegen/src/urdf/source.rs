@@ -30,6 +30,11 @@ impl<'a, 'input> Source<'a, 'input> {
         self.pos_at(node.range().start)
     }
 
+    /// An error located at byte `at` of the parsed text, outside any one element.
+    pub(crate) fn error_at(&self, at: usize, message: impl Into<String>) -> FrontendError {
+        FrontendError::new(self.file, self.pos_at(at), "", "", message)
+    }
+
     /// An error located at `node`.
     pub(crate) fn error(
         &self,
