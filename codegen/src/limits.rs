@@ -166,8 +166,9 @@ fn after(b: &[u8], from: usize, pat: &[u8]) -> usize {
 
 /// Where the comment, CDATA section, processing instruction or declaration (`<!…>`) that
 /// starts at `b[i]` ends: one past its closing `>`, or the end of the text. `None` when
-/// none starts there. A declaration's internal subset in brackets may hold `>`, and its
-/// quoted literals `[`, `]` and `>`.
+/// none starts there. A declaration's internal subset in brackets may hold `>`, its quoted
+/// literals `[`, `]` and `>`, and its comments and processing instructions any of these
+/// and quotes too (`<!-- don't -->`), so those are skipped whole.
 pub(crate) fn xml_skip_markup(b: &[u8], i: usize) -> Option<usize> {
     let rest = b.get(i..)?;
     if rest.starts_with(b"<!--") {
@@ -180,6 +181,11 @@ pub(crate) fn xml_skip_markup(b: &[u8], i: usize) -> Option<usize> {
         let mut j = i + 2;
         let (mut bracket, mut quote) = (0usize, None);
         while j < b.len() {
+            let inner = bracket > 0 && quote.is_none() && b[j] == b'<';
+            if inner && (b[j..].starts_with(b"<!--") || b[j..].starts_with(b"<?")) {
+                j = xml_skip_markup(b, j).unwrap_or(b.len());
+                continue;
+            }
             match (quote, b[j]) {
                 (Some(q), c) if c == q => quote = None,
                 (Some(_), _) => {}

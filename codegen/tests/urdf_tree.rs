@@ -314,6 +314,10 @@ fn a_document_type_declaration_is_read_past() {
     assert_same_tree(&plain, &t);
     let bare = format!("<!DOCTYPE robot>\n<robot name=\"a\">{body}</robot>");
     assert_same_tree(&plain, &parse_urdf(&bare, "bare.urdf").unwrap());
+    let commented = text.replace("]>", "  <!-- don't expand ] anything > here -->\n]>");
+    assert_ne!(commented, text);
+    let t = parse_urdf(&commented, "commented.urdf").unwrap_or_else(|e| panic!("{e}"));
+    assert_same_tree(&plain, &t);
 
     let used = text.replace(r#"xyz="0 0 0.4""#, r#"xyz="0 0 &height;""#);
     let e = parse_urdf(&used, "used.urdf").unwrap_err().to_string();

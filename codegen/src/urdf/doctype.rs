@@ -94,4 +94,20 @@ mod tests {
         let start = text.find("<!DOCTYPE robot").unwrap();
         assert_eq!(declaration(&text), Some(start..start + dtd.len()));
     }
+
+    /// A comment or processing instruction inside the internal subset may hold a lone quote,
+    /// `]` or `>`; the declaration still ends at its own `]>`.
+    #[test]
+    fn comments_inside_the_internal_subset_are_skipped_whole() {
+        let dtd = "<!DOCTYPE robot [ <!-- don't ] > --> <?pi it's ]> ?> <!ENTITY l \"0.4\"> ]>";
+        let text = format!("{dtd}\n<robot><link name=\"&l;\"/></robot>");
+        assert_eq!(declaration(&text), Some(0..dtd.len()));
+        let at = text.find("&l;").unwrap();
+        assert_eq!(first_declared_reference(&text), Some((at, "l")));
+        let deep = format!("{dtd}<a><b><c/></b></a>");
+        assert_eq!(
+            crate::limits::xml_too_deep(&deep, 1),
+            Some(deep.find("<b>").unwrap())
+        );
+    }
 }
