@@ -80,9 +80,9 @@ def variant(module, k):
     begin = body.index("ArrayStorage([")
     end = body.index("])", begin)
     names = re.findall(r"\bt\d+\b", body[begin:end])
+    if k > len(names):
+        sys.exit(f"--zero {k}: C has only {len(names)} computed entries")
     zero = set(names[:k])
-    if k > len(set(names)):
-        sys.exit(f"--zero {k}: C has only {len(set(names))} computed entries")
     matrix = re.sub(r"\bt\d+\b", lambda m: "0.0" if m.group(0) in zero else m.group(0),
                     body[begin:end])
     body = body[:begin] + matrix + body[end:]
