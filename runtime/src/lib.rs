@@ -20,6 +20,10 @@
 //! - reference trajectories ([`trajectory`]) and closed-loop simulation with sampling,
 //!   zero-order hold and saturation ([`simulate_closed_loop`]).
 //!
+//! The crate is `no_std` without features. Its one feature, `std`, links the standard
+//! library for `f64::mul_add` alone: the fused multiply-add of [`math::mul_add`], which
+//! generated code calls, on targets whose instruction set has one.
+//!
 //! ```
 //! use eldyn_runtime::control::Pd;
 //! use eldyn_runtime::nalgebra::{Matrix1, Vector1};
@@ -69,6 +73,9 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+
+#[cfg(feature = "std")]
+extern crate std;
 
 pub mod bounds;
 pub mod cholesky;

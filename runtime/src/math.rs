@@ -21,6 +21,27 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
 
+/// `a·b + c`, the step of the sums that generated code writes as fused multiply-adds.
+///
+/// With the `std` feature on a target whose instruction set has a fused multiply-add
+/// (x86-64 with `fma`, as the workspace's `x86-64-v3` build; AArch64), this is
+/// `f64::mul_add`: one instruction, rounded once. Otherwise it is `a * b + c`, rounded
+/// twice, in the same order. The two differ in the last bit of the result at most per
+/// step; neither is the other's reference. (`core` offers no fused multiply-add, and the
+/// intrinsics of `core::arch` need `unsafe`; `libm::fma` chooses its instruction at run
+/// time, through a function pointer.)
+#[inline(always)]
+pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+    #[cfg(all(feature = "std", any(target_feature = "fma", target_arch = "aarch64")))]
+    {
+        f64::mul_add(a, b, c)
+    }
+    #[cfg(not(all(feature = "std", any(target_feature = "fma", target_arch = "aarch64"))))]
+    {
+        a * b + c
+    }
+}
+
 /// Square root (NaN for negative input).
 #[inline]
 pub fn sqrt(x: f64) -> f64 {
@@ -65,7 +86,26 @@ pub fn signum0(x: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::signum0;
+    use super::{mul_add, signum0};
+
+    #[test]
+    fn mul_add_rounds_once_where_the_target_fuses() {
+        // (1 + 2⁻³⁰)(1 − 2⁻³⁰) = 1 − 2⁻⁶⁰ exactly, which rounds to 1: minus 1, that is 0
+        // rounded twice and −2⁻⁶⁰ rounded once.
+        let e = 1.0 / 1_073_741_824.0;
+        let r = mul_add(1.0 + e, 1.0 - e, -1.0);
+        if cfg!(all(
+            feature = "std",
+            any(target_feature = "fma", target_arch = "aarch64")
+        )) {
+            assert_eq!(r, -(e * e));
+        } else {
+            assert_eq!(r, 0.0);
+        }
+        assert_eq!(mul_add(3.0, -2.0, 0.5), -5.5);
+        assert!(mul_add(f64::NAN, 1.0, 1.0).is_nan());
+        assert!(mul_add(f64::INFINITY, 0.0, 1.0).is_nan());
+    }
 
     #[test]
     fn signum0_is_the_sign_with_zero_at_zero() {
