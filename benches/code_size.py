@@ -129,7 +129,7 @@ def main():
     (work / "Cargo.toml").write_text(
         '[package]\nname = "code-size"\nversion = "0.0.0"\nedition = "2021"\n'
         "[workspace]\n"
-        f'[dependencies]\neldyn-runtime = {{ path = "{ROOT / "runtime"}" }}\n')
+        f'[dependencies]\neldyn-runtime = {{ path = "{ROOT / "runtime"}", features = ["std"] }}\n')
     (work / "src/main.rs").write_text(MAIN)
     binaries = []
     for k in zeros:

@@ -93,6 +93,23 @@ fn continues_chain(text: &str, op: &str) -> bool {
     })
 }
 
+/// Whether some statement continues a sum in its own temporary with a fused multiply-add:
+/// `let tK = mul_add(a, b, tK);`.
+fn continues_fused(text: &str) -> bool {
+    text.lines().any(|l| {
+        let Some((name, rhs)) = l
+            .trim()
+            .strip_prefix("let ")
+            .and_then(|r| r.split_once(" = "))
+        else {
+            return false;
+        };
+        name.starts_with('t')
+            && rhs.starts_with("mul_add(")
+            && rhs.ends_with(&format!(", {name});"))
+    })
+}
+
 /// The first statement `let tK = …;` whose right-hand side reads no local (every name in it
 /// a constant).
 fn constants_alone(text: &str) -> Option<String> {
@@ -160,8 +177,19 @@ fn emitted_text_covers_every_feature() {
         "mimic_gripper",
         "[\"shoulder\", \"elbow\", \"finger_left\"]",
     );
-    has("mimic_gripper", "= -0.5 * elbow + 0.2;");
-    has("mimic_gripper", "= 2.5 * finger_left + 0.1;");
+    has("mimic_gripper", "= mul_add(-0.5, elbow, 0.2);");
+    has("mimic_gripper", "= mul_add(2.5, finger_left, 0.1);");
+    // Fused multiply-adds: a product of three factors, two fused into one sum (nested),
+    // the first of them a multiple of a group that starts the sum, a subtracted product
+    // and a subtracted multiple, and a sum continued in its own temporary.
+    has("chain4", "= mul_add(M3 * x1, x1, M2);");
+    has(
+        "dense12",
+        "= mul_add(0.0166667, t17, mul_add(0.025, t16, 0.05 * (t15 + t26)));",
+    );
+    has("branched_slider", "= mul_add(-turn_dot * t4, v2, t17);");
+    has("chain4", "= mul_add(-0.025, x4_dot, 0.05 * x2_dot);");
+    assert!(continues_fused(text("dense12")));
     // One coordinate, unread arguments.
     has("slider1", "pub const N: usize = 1;");
     has("slider1", "fn mass_matrix(&self, _q: &SVector<f64, N>)");
@@ -170,11 +198,11 @@ fn emitted_text_covers_every_feature() {
     // order of scheduling, and a lone sine or cosine stays a call of its own.
     has(
         "exotic",
-        "use ::eldyn_runtime::math::{sin, cos, sqrt, signum0, sin_cos};",
+        "use ::eldyn_runtime::math::{sin, cos, sqrt, signum0, mul_add, sin_cos};",
     );
     has("exotic", "let (t1, t2) = sin_cos(t0);");
     has("exotic", "let (t6, t5) = sin_cos(t1_);");
-    has("exotic", "let t1 = sin(t1_);");
+    has("exotic", "let t0 = sin(t1_);");
     has("exotic", "let t0 = cos(t1_);");
     // Linear parameterization: trees with friction columns, Lagrangian, explicit form with
     // a non-symmetric M, none without parameters.
@@ -200,7 +228,8 @@ fn emitted_text_covers_every_feature() {
         text("exotic").lines().any(|l| l.contains(" / (t")),
         "exotic has a denominator of several factors"
     );
-    lacks("chain4", "use ::eldyn_runtime::math::");
+    // No function but the fused multiply-add is imported where none is called.
+    has("chain4", "use ::eldyn_runtime::math::mul_add;");
     // The ordinary inverse dynamics of trees, with and without friction; none for
     // Lagrangian models.
     has("xarm7_friction", "fn inverse_dynamics(");
@@ -231,7 +260,7 @@ fn emitted_text_covers_every_feature() {
     );
     has(
         "dense12",
-        "[t1, K3, K4, K5, K6, K7, K8, K9, K10, K0, K1, K2],",
+        "[t0, K3, K4, K5, K6, K7, K8, K9, K10, K0, K1, K2],",
     );
     // The kinetic energy reads the matrix `mass_matrix` returns, split past MAX_CHAIN terms.
     has("xarm7_friction", "let m = self.mass_matrix(q);");

@@ -295,8 +295,31 @@ struct Body {
     uses_cos: bool,
     uses_sqrt: bool,
     uses_sin_cos: bool,
+    uses_mul_add: bool,
     ops: usize,
     arithmetic: usize,
+}
+
+/// The widest nest of `mul_add` calls written as one expression, in characters of its
+/// token text (which spaces every token, so it is wider than the formatted line).
+const FUSED_WIDTH: usize = 76;
+
+/// The width of `ts` as token text.
+fn spelled_width(ts: &TokenStream) -> usize {
+    ts.to_string().len()
+}
+
+/// Whether scheduled operation `op`, read `uses` times, is a product that a sum reading it
+/// takes in as `mul_add(a, b, …)`: left at run time, read once, with two factors or more
+/// (short enough for one expression) and no denominator.
+fn fusable(op: &Op, uses: usize, dynamic: bool) -> bool {
+    match op {
+        Op::Product { num, den } if dynamic && uses == 1 && den.is_empty() => {
+            let factors: usize = num.iter().map(|(_, e)| *e as usize).sum();
+            (2..=chain::MAX_CHAIN).contains(&factors)
+        }
+        _ => false,
+    }
 }
 
 fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Result<Body, String> {
@@ -356,6 +379,30 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             }
         }
     }
+    // Products read once, by a sum of at most `MAX_CHAIN` terms (one that is not split into
+    // chains) left at run time, are fused into it: `a * b + c` is written `mul_add(a, b,
+    // c)` (see `eldyn_runtime::math::mul_add`); so are the sum's constant multiples. `fused[t]` says
+    // that product `t` is not written as a statement of its own; its factors are
+    // `factors_of[t]`, spelled when it is reached in the schedule.
+    let use_counts = sched.use_counts();
+    let mut fused = vec![false; sched.ops.len()];
+    for op in &sched.ops {
+        match op {
+            Op::Sum { terms, .. } if terms.len() <= chain::MAX_CHAIN => {
+                for (o, coef) in terms {
+                    if let (Operand::Temp(t), 1.0) = (o, coef.abs()) {
+                        if fusable(&sched.ops[*t], use_counts[*t], dynamic[*t]) {
+                            fused[*t] = true;
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    let factors_of: RefCell<Vec<Option<(TokenStream, TokenStream)>>> =
+        RefCell::new(vec![None; sched.ops.len()]);
+    let mut uses_mul_add = false;
     let mut uses_sin_cos = false;
     let mut stmts = TokenStream::new();
     let mut tail = None;
@@ -386,10 +433,40 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             stmts.extend(quote!(let #pair = sin_cos(#x);));
             continue;
         }
+        if fused[i] {
+            let Op::Product { num, .. } = op else {
+                unreachable!("only products are fused")
+            };
+            let mut fs = Vec::new();
+            for (o, e) in num {
+                let x = operand(o, &mut uses)?;
+                for _ in 0..*e {
+                    fs.push(x.clone());
+                }
+            }
+            let last = fs.pop().expect("a fused product has two factors or more");
+            // `a₁ * a₂ * …` binds tighter than the argument list and its negation, `-a₁ *
+            // a₂`, is exact: it needs no parentheses.
+            let mut first = TokenStream::new();
+            for (k, f) in fs.iter().enumerate() {
+                if k > 0 {
+                    first.extend(quote!(*));
+                }
+                first.extend(f.clone());
+            }
+            factors_of.borrow_mut()[i] = Some((first, last));
+            continue;
+        }
         // The local this operation is written to, unless it goes to the module.
         let t = format_ident!("t{}", locals);
         let (prefix, rhs) = match op {
             Op::Sum { constant, terms } => {
+                // Fused terms ± a·b, added last, in order: whether subtracted, a, b, and
+                // whether b is a sum.
+                let mut fma: Vec<(bool, TokenStream, TokenStream, bool)> = Vec::new();
+                // A sum longer than a chain is written as chains (see `chain`), unfused.
+                let runtime =
+                    (dynamic[i] || reads_local(op, &shared)) && terms.len() <= chain::MAX_CHAIN;
                 let mut parts: Vec<chain::Term> = Vec::with_capacity(terms.len() + 1);
                 // Terms sharing a coefficient magnitude other than 1 are multiplied once,
                 // k * (a + b − c), where the first of them stands: the same sum with fewer
@@ -412,6 +489,15 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 for group in &groups {
                     let (o, coef) = &terms[group[0]];
                     let mag = coef.abs();
+                    if let (Operand::Temp(u), [_]) = (o, &group[..]) {
+                        if fused[*u] {
+                            let (a, b) = factors_of.borrow_mut()[*u]
+                                .take()
+                                .expect("fused product spelled before its sum");
+                            fma.push((*coef < 0.0, a, b, false));
+                            continue;
+                        }
+                    }
                     let x = if let [_] = group[..] {
                         operand(o, &mut uses)?
                     } else {
@@ -422,12 +508,25 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                             inner.push(((*cu < 0.0) != (*coef < 0.0), operand(ou, &mut uses)?));
                         }
                         let (_, e) = chain::sum(&t, &inner);
-                        quote!((#e))
+                        e
                     };
+                    let grouped = group.len() > 1;
                     let scaled = if mag == 1.0 {
                         x
                     } else {
                         let l = lit(mag, &format!("a coefficient in {what}"))?;
+                        // Only a term that is itself left at run time: a multiple of a
+                        // constant is folded by the compiler.
+                        let varies = group.iter().any(|&u| match terms[u].0 {
+                            Operand::Var(v) => graph.var(v).kind != VarKind::Parameter,
+                            Operand::Temp(u) => !shared[u],
+                            Operand::Const(_) => false,
+                        });
+                        if runtime && varies {
+                            fma.push((*coef < 0.0, l, x, grouped));
+                            continue;
+                        }
+                        let x = if grouped { quote!((#x)) } else { x };
                         quote!(#l * #x)
                     };
                     parts.push((*coef < 0.0, scaled));
@@ -436,7 +535,32 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                     let l = lit(constant.abs(), &format!("a constant in {what}"))?;
                     parts.push((*constant < 0.0, l));
                 }
-                chain::sum(&t, &parts)
+                let mut fma = fma.into_iter();
+                if parts.is_empty() {
+                    // The first product starts the sum.
+                    let (neg, a, b, sum) = fma.next().expect("a sum has a term");
+                    let b = if sum { quote!((#b)) } else { b };
+                    parts.push((neg, quote!(#a * #b)));
+                }
+                let (mut prefix, mut acc) = chain::sum(&t, &parts);
+                let mut steps = 0;
+                for (neg, a, b, _) in fma {
+                    uses_mul_add = true;
+                    let a = if neg { quote!(-#a) } else { a };
+                    let nested = quote!(mul_add(#a, #b, #acc));
+                    // Nested while the statement fits on a line; then the sum so far (a
+                    // step at least, so that no statement is left on constants alone) is
+                    // a statement of its own that the next step shadows, so that the text
+                    // stays flat (the same operations in the same order).
+                    steps += 1;
+                    if steps > 1 && spelled_width(&nested) > FUSED_WIDTH {
+                        prefix.extend(quote!(let #t = #acc;));
+                        acc = quote!(mul_add(#a, #b, #t));
+                    } else {
+                        acc = nested;
+                    }
+                }
+                (prefix, acc)
             }
             Op::Product { num, den } => {
                 let factors = |fs: &[(Operand, u32)],
@@ -496,6 +620,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             uses_cos,
             uses_sqrt,
             uses_sin_cos,
+            uses_mul_add,
             ops: sched.ops.len(),
             arithmetic,
         });
@@ -513,6 +638,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
         uses_cos,
         uses_sqrt,
         uses_sin_cos,
+        uses_mul_add,
         ops: sched.ops.len(),
         arithmetic,
     })
@@ -580,6 +706,7 @@ fn kinetic_form(graph: &Graph, model: &Model, names: &VarNames) -> Body {
         uses_cos: false,
         uses_sqrt: false,
         uses_sin_cos: false,
+        uses_mul_add: false,
         ops: if terms == 0 { 0 } else { terms + 1 },
         arithmetic: if terms == 0 {
             0
@@ -769,7 +896,7 @@ fn emit_with(
     }
 
     let mut fns = TokenStream::new();
-    let mut math = (false, false, false, false, false);
+    let mut math = (false, false, false, false, false, false);
     let mut ops: Operations = Vec::new();
     let mut arithmetic: Operations = Vec::new();
     let solve = model.symmetric_mass.then(|| {
@@ -781,6 +908,7 @@ fn emit_with(
         math.1 |= b.uses_cos;
         math.2 |= b.uses_sqrt;
         math.4 |= b.uses_sin_cos;
+        math.5 |= b.uses_mul_add;
         ops.push((name, b.ops));
         arithmetic.push((name, b.arithmetic));
     };
@@ -1149,6 +1277,9 @@ fn emit_with(
     }
     if math.3 {
         math_fns.push(quote!(signum0));
+    }
+    if math.5 {
+        math_fns.push(quote!(mul_add));
     }
     if math.4 {
         math_fns.push(quote!(sin_cos));
