@@ -45,6 +45,8 @@
 //! | parameter names colliding as constants (`N`, `n`), coordinates named like temporaries (`t1`, `a2`) | `exotic.toml` |
 //! | description text present / absent | `exotic.toml` / `chain4.toml` |
 //! | hostile names (keywords, punctuation, non-ASCII) | `hostile names.urdf` (see `hostile_names.rs`) |
+//! | coordinates named after the math functions the bodies call | `math_names.urdf` |
+//! | fused multiply-adds `mul_add(a, b, c)`: of a product (of two or more factors) and of a constant multiple (of a group too), nested, subtracted, a group's product starting the sum, continued in a shadowing statement / long sums unfused | `chain4.toml`, `dense12.toml`, `branched_slider.urdf` / `chain4.toml` |
 //! | `LinearModel` of a tree with friction columns (`signum0` of q̇ in Y) / of a Lagrangian model / no unknown parameter (`LINEAR = None`) | `xarm7_friction.urdf` / `exotic.toml` / `no_parameters.toml` |
 //! | explicit form: non-symmetric M (`SYMMETRIC_MASS = false`), given C and g, friction formulas, derived parameters | `explicit_arm.toml` |
 //! | a base-parameter reduction that an SVD least-squares solve of the stacked regressor could not complete (twelve joints in three fingers) | `three_finger_hand.urdf` |
@@ -75,6 +77,7 @@ fn text(module: &str) -> &'static str {
         "mimic_gripper" => include_str!(concat!(env!("OUT_DIR"), "/mimic_gripper.rs")),
         "all_fixed" => include_str!(concat!(env!("OUT_DIR"), "/all_fixed.rs")),
         "dense12" => include_str!(concat!(env!("OUT_DIR"), "/dense12.rs")),
+        "math_names" => include_str!(concat!(env!("OUT_DIR"), "/math_names.rs")),
         other => panic!("no fixture module {other}"),
     }
 }
@@ -190,6 +193,13 @@ fn emitted_text_covers_every_feature() {
     has("branched_slider", "= mul_add(-turn_dot * t4, v2, t17);");
     has("chain4", "= mul_add(-0.025, x4_dot, 0.05 * x2_dot);");
     assert!(continues_fused(text("dense12")));
+    // Locals named after the functions they would hide get a suffix.
+    // (The first joint's angle is read by no function; its rate, `mul_add_dot`, hides nothing.)
+    has("math_names", "let mul_add_dot = qd[0];");
+    for (k, name) in ["sin_cos", "sin", "signum0"].iter().enumerate() {
+        has("math_names", &format!("let {name}_2 = q[{}];", k + 1));
+    }
+    has("math_names", "signum0(qd[0])");
     // One coordinate, unread arguments.
     has("slider1", "pub const N: usize = 1;");
     has("slider1", "fn mass_matrix(&self, _q: &SVector<f64, N>)");
@@ -460,7 +470,7 @@ fn trees() -> Vec<(&'static dyn DynModel, String, RigidBodyTree, Symbolic)> {
 #[test]
 fn tree_fixtures_equal_the_reference_rnea_and_crba_with_friction() {
     let trees = trees();
-    assert_eq!(trees.len(), 9, "URDF and DH fixtures");
+    assert_eq!(trees.len(), 10, "URDF and DH fixtures");
     for (h, file, tree, sym) in trees {
         let n = h.dof();
         let mut rng = Rng::new(43);

@@ -233,8 +233,12 @@ impl VarNames {
     ) -> VarNames {
         // Locals are named after the coordinates where possible (`q2`, `q2_dot`); temporaries
         // are `t<k>`, the fused inputs `v<k>`/`a<k>` and the kinetic energy's matrix `m`, so
-        // those spellings are avoided.
-        let mut namer = Namer::new(&["q", "qd", "qdd", "u", "v", "w", "a", "m", "self", "Self"]);
+        // those spellings are avoided, and so are the math functions the bodies call, which
+        // a local of the same name would hide.
+        let mut namer = Namer::new(&[
+            "q", "qd", "qdd", "u", "v", "w", "a", "m", "self", "Self", "sin", "cos", "sqrt",
+            "sin_cos", "signum0", "mul_add",
+        ]);
         let clash = |s: &str| {
             ["t", "v", "a", "qdd", "sgn"].iter().any(|p| {
                 s.len() > p.len()
@@ -381,9 +385,9 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
     }
     // Products read once, by a sum of at most `MAX_CHAIN` terms (one that is not split into
     // chains) left at run time, are fused into it: `a * b + c` is written `mul_add(a, b,
-    // c)` (see `eldyn_runtime::math::mul_add`); so are the sum's constant multiples. `fused[t]` says
-    // that product `t` is not written as a statement of its own; its factors are
-    // `factors_of[t]`, spelled when it is reached in the schedule.
+    // c)` (see `eldyn_runtime::math::mul_add`); so are the sum's constant multiples.
+    // `fused[t]` says that product `t` is not written as a statement of its own; its
+    // factors are `factors_of[t]`, spelled when it is reached in the schedule.
     let use_counts = sched.use_counts();
     let mut fused = vec![false; sched.ops.len()];
     for op in &sched.ops {
