@@ -26,8 +26,9 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// With the `std` feature on a target whose instruction set has a fused multiply-add
 /// (x86-64 with `fma`, as the workspace's `x86-64-v3` build; AArch64), this is
 /// `f64::mul_add`: one instruction, rounded once. Otherwise it is `a * b + c`, rounded
-/// twice, in the same order. The two differ in the last bit of the result at most per
-/// step; neither is the other's reference. (`core` offers no fused multiply-add, and the
+/// twice, in the same order. The two differ by the rounding of the product, at most half a
+/// unit in the last place of a·b (relatively more of the result where c cancels a·b);
+/// neither is the other's reference. (`core` offers no fused multiply-add, and the
 /// intrinsics of `core::arch` need `unsafe`; `libm::fma` chooses its instruction at run
 /// time, through a function pointer.)
 #[inline(always)]

@@ -154,9 +154,10 @@ fn every_module_lists_the_functions_it_defines() {
 /// emitted function `name` that the compiler cannot fold: counted in the text, apart from
 /// the emitter's own count. A statement folds when every name it reads is a constant
 /// (upper case) or a temporary that folds; binary operators stand between spaces, a unary
-/// minus does not, and `mul_add(a, b, c)` is two. Joint friction, added to the inverse dynamics as `self.friction(qd)`,
-/// is a function of its own and counted in neither; `mass_matrix`, which `kinetic_energy`
-/// calls for the matrix of its quadratic form, is counted with it.
+/// minus does not, and `mul_add(a, b, c)` is two. Joint friction, added to the inverse
+/// dynamics as `self.friction(qd)`, is a function of its own and counted in neither;
+/// `mass_matrix`, which `kinetic_energy` calls for the matrix of its quadratic form, is
+/// counted with it.
 fn arithmetic_in_text(text: &str, name: &str) -> usize {
     let start = text
         .find(&format!("\n    fn {name}("))
