@@ -47,7 +47,7 @@ pub(crate) fn sum(temp: &Ident, terms: &[Term]) -> (TokenStream, TokenStream) {
 }
 
 /// `f₁ * f₂ * …` appended to `out`, continuing `out`'s chain when `continues`.
-fn mul_chain(out: &mut TokenStream, factors: &[TokenStream], continues: bool) {
+pub(crate) fn mul_chain(out: &mut TokenStream, factors: &[TokenStream], continues: bool) {
     for (k, f) in factors.iter().enumerate() {
         if k > 0 || continues {
             out.extend(quote!(*));

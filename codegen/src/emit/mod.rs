@@ -404,8 +404,19 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             _ => {}
         }
     }
-    let factors_of: RefCell<Vec<Option<(TokenStream, TokenStream)>>> =
-        RefCell::new(vec![None; sched.ops.len()]);
+    let mut factors_of: Vec<Option<(TokenStream, TokenStream)>> = vec![None; sched.ops.len()];
+    // The factors of a product, each repeated as often as its exponent says.
+    let factors =
+        |fs: &[(Operand, u32)], uses: &mut Vec<bool>| -> Result<Vec<TokenStream>, String> {
+            let mut v = Vec::new();
+            for (o, e) in fs {
+                let x = operand(o, uses)?;
+                for _ in 0..*e {
+                    v.push(x.clone());
+                }
+            }
+            Ok(v)
+        };
     let mut uses_mul_add = false;
     let mut uses_sin_cos = false;
     let mut stmts = TokenStream::new();
@@ -441,24 +452,13 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             let Op::Product { num, .. } = op else {
                 unreachable!("only products are fused")
             };
-            let mut fs = Vec::new();
-            for (o, e) in num {
-                let x = operand(o, &mut uses)?;
-                for _ in 0..*e {
-                    fs.push(x.clone());
-                }
-            }
+            let mut fs = factors(num, &mut uses)?;
             let last = fs.pop().expect("a fused product has two factors or more");
             // `a₁ * a₂ * …` binds tighter than the argument list and its negation, `-a₁ *
             // a₂`, is exact: it needs no parentheses.
             let mut first = TokenStream::new();
-            for (k, f) in fs.iter().enumerate() {
-                if k > 0 {
-                    first.extend(quote!(*));
-                }
-                first.extend(f.clone());
-            }
-            factors_of.borrow_mut()[i] = Some((first, last));
+            chain::mul_chain(&mut first, &fs, false);
+            factors_of[i] = Some((first, last));
             continue;
         }
         // The local this operation is written to, unless it goes to the module.
@@ -495,7 +495,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                     let mag = coef.abs();
                     if let (Operand::Temp(u), [_]) = (o, &group[..]) {
                         if fused[*u] {
-                            let (a, b) = factors_of.borrow_mut()[*u]
+                            let (a, b) = factors_of[*u]
                                 .take()
                                 .expect("fused product spelled before its sum");
                             fma.push((*coef < 0.0, a, b, false));
@@ -547,8 +547,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                     parts.push((neg, quote!(#a * #b)));
                 }
                 let (mut prefix, mut acc) = chain::sum(&t, &parts);
-                let mut steps = 0;
-                for (neg, a, b, _) in fma {
+                for (k, (neg, a, b, _)) in fma.enumerate() {
                     uses_mul_add = true;
                     let a = if neg { quote!(-#a) } else { a };
                     let nested = quote!(mul_add(#a, #b, #acc));
@@ -556,8 +555,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                     // step at least, so that no statement is left on constants alone) is
                     // a statement of its own that the next step shadows, so that the text
                     // stays flat (the same operations in the same order).
-                    steps += 1;
-                    if steps > 1 && spelled_width(&nested) > FUSED_WIDTH {
+                    if k > 0 && spelled_width(&nested) > FUSED_WIDTH {
                         prefix.extend(quote!(let #t = #acc;));
                         acc = quote!(mul_add(#a, #b, #t));
                     } else {
@@ -567,18 +565,6 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 (prefix, acc)
             }
             Op::Product { num, den } => {
-                let factors = |fs: &[(Operand, u32)],
-                               uses: &mut Vec<bool>|
-                 -> Result<Vec<TokenStream>, String> {
-                    let mut v = Vec::new();
-                    for (o, e) in fs {
-                        let x = operand(o, uses)?;
-                        for _ in 0..*e {
-                            v.push(x.clone());
-                        }
-                    }
-                    Ok(v)
-                };
                 let n = factors(num, &mut uses)?;
                 let d = factors(den, &mut uses)?;
                 chain::product(&t, &n, &d)
