@@ -34,7 +34,7 @@
 //! | no coordinate (every joint fixed): empty vectors and matrices, a solve with no pivot, no coordinate kind imported | `all_fixed.urdf` |
 //! | one coordinate, functions that read no `q` (`_q`) | `slider1.urdf`, `pendulum_mgl98.toml` |
 //! | `sqrt`, `tan`, negative powers, quotient with empty numerator (`1.0 / t`), denominator of several factors | `exotic.toml` |
-//! | math import of sin, cos and sqrt / of no function | `exotic.toml` / `chain4.toml` |
+//! | math import of sin, cos and sqrt / of `mul_add` alone / of no function | `exotic.toml` / `chain4.toml` / `all_fixed.urdf` |
 //! | Christoffel matrices emitted (Lagrangian) / provided by the trait (trees) | `exotic.toml` / `xarm7_friction.urdf` |
 //! | sums and products longer than `MAX_CHAIN`, split into statements (numerator and denominator) | `chain4.toml` |
 //! | operations on the parameters alone as module constants `K…`, read by every function, returned as entries of M | `xarm7_friction.urdf`, `skew_tree.urdf`, `dense12.toml` |
@@ -238,8 +238,10 @@ fn emitted_text_covers_every_feature() {
         text("exotic").lines().any(|l| l.contains(" / (t")),
         "exotic has a denominator of several factors"
     );
-    // No function but the fused multiply-add is imported where none is called.
+    // No function but the fused multiply-add is imported where none is called, and none
+    // where nothing is computed.
     has("chain4", "use ::eldyn_runtime::math::mul_add;");
+    lacks("all_fixed", "use ::eldyn_runtime::math::");
     // The ordinary inverse dynamics of trees, with and without friction; none for
     // Lagrangian models.
     has("xarm7_friction", "fn inverse_dynamics(");
