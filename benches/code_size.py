@@ -71,8 +71,9 @@ fn main() {
 
 
 def variant(module, k):
-    """The module with C's first `k` computed entries zeroed and `coriolis` not inlined."""
-    start = module.index("fn coriolis(")
+    """The module with C's first `k` computed entries zeroed and `coriolis` not inlined
+    (the module's function that holds the body; the trait method calls it)."""
+    start = module.index("\nfn coriolis(") + 1
     head = module[:start]
     mark = head.rindex("#[inline]")
     head = head[:mark] + "#[inline(never)]" + head[mark + len("#[inline]"):]

@@ -45,7 +45,8 @@
 //! | parameter names colliding as constants (`N`, `n`), coordinates named like temporaries (`t1`, `a2`) | `exotic.toml` |
 //! | description text present / absent | `exotic.toml` / `chain4.toml` |
 //! | hostile names (keywords, punctuation, non-ASCII) | `hostile names.urdf` (see `hostile_names.rs`) |
-//! | coordinates named after the math functions the bodies call | `math_names.urdf` |
+//! | coordinates named after the functions the bodies call | `math_names.urdf` |
+//! | each method a call of the module function that holds its body; a body that calls another (`friction`, `mass_matrix`) calls the function | every fixture / `math_names.urdf`, `xarm7_friction.urdf` |
 //! | fused multiply-adds `mul_add(a, b, c)`: of a product (of two or more factors) and of a constant multiple (of a group too), nested, subtracted, a group's product starting the sum, continued in a shadowing statement / long sums unfused | `chain4.toml`, `dense12.toml`, `branched_slider.urdf` / `chain4.toml` |
 //! | `LinearModel` of a tree with friction columns (`signum0` of q̇ in Y) / of a Lagrangian model / no unknown parameter (`LINEAR = None`) | `xarm7_friction.urdf` / `exotic.toml` / `no_parameters.toml` |
 //! | explicit form: non-symmetric M (`SYMMETRIC_MASS = false`), given C and g, friction formulas, derived parameters | `explicit_arm.toml` |
@@ -153,7 +154,7 @@ fn emitted_text_covers_every_feature() {
     has("xarm7_friction", "5.0 * qd[3],");
     has("xarm7_friction", "0.5 * signum0(qd[4]),");
     has("exotic", "0.3 * qd[0] + 0.2 * signum0(qd[0])");
-    has("chain4", "fn friction(&self, _qd: &SVector<f64, N>)");
+    has("chain4", "fn friction(_qd: &SVector<f64, N>)");
     lacks("chain4", "signum0");
     // Coordinates.
     has(
@@ -196,13 +197,15 @@ fn emitted_text_covers_every_feature() {
     // Locals named after the functions they would hide get a suffix.
     // (The first joint's angle is read by no function; its rate, `mul_add_dot`, hides nothing.)
     has("math_names", "let mul_add_dot = qd[0];");
-    for (k, name) in ["sin_cos", "sin", "signum0"].iter().enumerate() {
+    let hiding = ["sin_cos", "sin", "signum0", "friction", "mass_matrix"];
+    for (k, name) in hiding.iter().enumerate() {
         has("math_names", &format!("let {name}_2 = q[{}];", k + 1));
     }
     has("math_names", "signum0(qd[0])");
+    has("math_names", "+ friction(qd)");
     // One coordinate, unread arguments.
     has("slider1", "pub const N: usize = 1;");
-    has("slider1", "fn mass_matrix(&self, _q: &SVector<f64, N>)");
+    has("slider1", "fn mass_matrix(_q: &SVector<f64, N>)");
     has("pendulum_mgl98", "pub const N: usize = 1;");
     // Functions and powers; a sine and a cosine of one angle are one `sin_cos`, in either
     // order of scheduling, and a lone sine or cosine stays a call of its own.
@@ -245,9 +248,9 @@ fn emitted_text_covers_every_feature() {
     // The ordinary inverse dynamics of trees, with and without friction; none for
     // Lagrangian models.
     has("xarm7_friction", "fn inverse_dynamics(");
-    has("xarm7_friction", "+ self.friction(qd)");
+    has("xarm7_friction", "+ friction(qd)");
     has("scara", "fn inverse_dynamics(");
-    lacks("scara", "self.friction(");
+    lacks("scara", "+ friction(qd)");
     lacks("chain4", "fn inverse_dynamics(");
     has("chain4", "pub const OPERATIONS: &[(&str, usize)]");
     has("chain4", "pub const ARITHMETIC: &[(&str, usize)]");
@@ -275,16 +278,16 @@ fn emitted_text_covers_every_feature() {
         "[t0, K3, K4, K5, K6, K7, K8, K9, K10, K0, K1, K2],",
     );
     // The kinetic energy reads the matrix `mass_matrix` returns, split past MAX_CHAIN terms.
-    has("xarm7_friction", "let m = self.mass_matrix(q);");
-    has("dense12", "let m = self.mass_matrix(q);");
-    has("dense12", "        t0 + m[(11, 8)] * x12_dot * x9_dot");
+    has("xarm7_friction", "let m = mass_matrix(q);");
+    has("dense12", "let m = mass_matrix(q);");
+    has("dense12", "\n    t0 + m[(11, 8)] * x12_dot * x9_dot");
     has(
         "explicit_arm",
         "* (m[(0, 0)] * q1_dot * q1_dot + m[(0, 1)] * q1_dot * q2_dot",
     );
     has(
         "all_fixed",
-        "fn kinetic_energy(&self, _q: &SVector<f64, N>, _qd: &SVector<f64, N>) -> f64 {",
+        "fn kinetic_energy(_q: &SVector<f64, N>, _qd: &SVector<f64, N>) -> f64 {",
     );
     // Christoffel matrices.
     has("exotic", "fn christoffel(");

@@ -155,24 +155,24 @@ fn every_module_lists_the_functions_it_defines() {
 /// the emitter's own count. A statement folds when every name it reads is a constant
 /// (upper case) or a temporary that folds; binary operators stand between spaces, a unary
 /// minus does not, and `mul_add(a, b, c)` is two. Joint friction, added to the inverse
-/// dynamics as `self.friction(qd)`, is a function of its own and counted in neither;
+/// dynamics as `friction(qd)`, is a function of its own and counted in neither;
 /// `mass_matrix`, which `kinetic_energy` calls for the matrix of its quadratic form, is
 /// counted with it.
 fn arithmetic_in_text(text: &str, name: &str) -> usize {
     let start = text
-        .find(&format!("\n    fn {name}("))
+        .find(&format!("\nfn {name}("))
         .unwrap_or_else(|| panic!("no `fn {name}`"));
     let rest = &text[start..];
     let open = rest.find('{').expect("a body");
-    let end = rest.find("\n    }\n").expect("the end of the body");
+    let end = rest.find("\n}\n").expect("the end of the body");
     let body = rest[open + 1..end]
         .split_whitespace()
         .collect::<Vec<_>>()
         .join(" ");
-    let body = body.replace(" + self.friction(qd)", "");
+    let body = body.replace(" + friction(qd)", "");
     let mut folded = std::collections::BTreeSet::new();
     let mut count = 0;
-    if body.contains("= self.mass_matrix(q);") {
+    if body.contains("= mass_matrix(q);") {
         count += arithmetic_in_text(text, "mass_matrix");
     }
     for stmt in body.split(';') {

@@ -2,6 +2,7 @@
 //! metadata and an implementation of `eldyn_runtime::Model` in straight-line code.
 
 mod chain;
+mod hoist;
 pub mod names;
 mod regressor;
 mod solve;
@@ -233,11 +234,28 @@ impl VarNames {
     ) -> VarNames {
         // Locals are named after the coordinates where possible (`q2`, `q2_dot`); temporaries
         // are `t<k>`, the fused inputs `v<k>`/`a<k>` and the kinetic energy's matrix `m`, so
-        // those spellings are avoided, and so are the math functions the bodies call, which
-        // a local of the same name would hide.
+        // those spellings are avoided, and so are the functions the bodies call, which a
+        // local of the same name would hide: the math functions and the module's own
+        // `friction` and `mass_matrix`.
         let mut namer = Namer::new(&[
-            "q", "qd", "qdd", "u", "v", "w", "a", "m", "self", "Self", "sin", "cos", "sqrt",
-            "sin_cos", "signum0", "mul_add",
+            "q",
+            "qd",
+            "qdd",
+            "u",
+            "v",
+            "w",
+            "a",
+            "m",
+            "self",
+            "Self",
+            "sin",
+            "cos",
+            "sqrt",
+            "sin_cos",
+            "signum0",
+            "mul_add",
+            "friction",
+            "mass_matrix",
         ]);
         let clash = |s: &str| {
             ["t", "v", "a", "qdd", "sgn"].iter().any(|p| {
@@ -1322,6 +1340,8 @@ fn emit_with(
     let description = model.description.clone().unwrap_or_default();
     // A model without coordinates names no coordinate kind.
     let kind_use = (n > 0).then(|| quote!(CoordinateKind,));
+    // Each method's body moves to a function of the module that the method calls.
+    let (fns, functions) = hoist::hoist(fns)?;
     let tokens = quote! {
         use ::eldyn_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};
         use ::eldyn_runtime::{Coordinate, #kind_use Erased, Model};
@@ -1363,6 +1383,7 @@ fn emit_with(
             #fns
         }
 
+        #functions
         #regressor_items
         #regressor_impl
         #articulated_impl

@@ -291,12 +291,15 @@ pub(super) fn emit(
         /// Object-safe handle of the linear parameterization, for tools that pick a model at run time.
         pub const LINEAR: Option<&'static dyn ::eldyn_runtime::DynLinear> = Some(&::eldyn_runtime::ErasedLinear::<#type_name, N, P>(#type_name));
     };
+    let (fns, functions) = super::hoist::hoist(fns)?;
     let imp = quote! {
         impl ::eldyn_runtime::LinearModel<N, P> for #type_name {
             const PARAMETERS: [::eldyn_runtime::Parameter; P] = [#(#params),*];
             const UNKNOWN: &'static [&'static str] = &[#(#unknown),*];
             #fns
         }
+
+        #functions
     };
     Ok(Emitted {
         items,
