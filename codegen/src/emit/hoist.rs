@@ -112,13 +112,14 @@ fn params(sig: &syn::Signature) -> Option<(Vec<syn::Ident>, Vec<TokenStream>)> {
 }
 
 /// The tokens with every `self.name(` of a name in `movable` written `name(`; `None` when
-/// `self` is read any other way.
+/// `self` is read any other way, or `Self` named.
 fn rewrite(tokens: TokenStream, movable: &BTreeSet<String>) -> Option<TokenStream> {
     let tts: Vec<TokenTree> = tokens.into_iter().collect();
     let mut out = TokenStream::new();
     let mut i = 0;
     while i < tts.len() {
         match &tts[i] {
+            TokenTree::Ident(id) if id == "Self" => return None,
             TokenTree::Ident(id) if id == "self" => {
                 let call = match (tts.get(i + 1), tts.get(i + 2), tts.get(i + 3)) {
                     (
@@ -222,8 +223,10 @@ mod tests {
             fn stays(&self, q: &V) -> V { self.other(q) }
             fn uses(&self, q: &V) -> V { self.stays(q) }
             fn reads(&self) -> f64 { self.0 }
+            fn names(&self) -> usize { Self::N }
             fn moves(&self, q: &V) -> V { *q }
         });
+        assert!(kept.contains("fn names (& self) -> usize { Self :: N }"));
         assert!(kept.contains("fn stays (& self , q : & V) -> V { self . other (q) }"));
         assert!(kept.contains("fn uses (& self , q : & V) -> V { self . stays (q) }"));
         assert!(kept.contains("fn reads (& self) -> f64 { self . 0 }"));
