@@ -2,7 +2,7 @@
 //!
 //! Each generated method whose body reads `self` only to call another such method becomes a
 //! module-level function of the same name, attributes and parameters less the receiver,
-//! and the method a one-line call of it. The code is the same; its statements sit one
+//! and the method, with the same documentation, a one-line call of it. The code is the same; its statements sit one
 //! level of indentation less deep, which is four bytes on each of a body's thousands of
 //! lines (about 8 % of a seven-joint arm's module).
 
@@ -65,12 +65,14 @@ pub(super) fn hoist(methods: TokenStream) -> Result<(TokenStream, TokenStream), 
             fn #name(#(#names: #types),*) #output { #body }
         });
         // The method's own parameters without the underscore of an unused one: they are
-        // all passed on.
+        // all passed on. Its documentation stays too, for the crate's rustdoc.
         let plain: Vec<syn::Ident> = names
             .iter()
             .map(|n| format_ident!("{}", n.to_string().trim_start_matches('_')))
             .collect();
+        let docs = attrs.iter().filter(|a| a.path().is_ident("doc"));
         kept.extend(quote! {
+            #(#docs)*
             #[inline]
             fn #name(&self, #(#plain: #types),*) #output { #name(#(#plain),*) }
         });
@@ -198,6 +200,7 @@ mod tests {
         assert_eq!(
             kept,
             quote! {
+                #[doc = " Gravity."]
                 #[inline]
                 fn gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N> { gravity(q) }
             }
