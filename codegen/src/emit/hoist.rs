@@ -2,9 +2,9 @@
 //!
 //! Each generated method whose body reads `self` only to call another such method becomes a
 //! module-level function of the same name, attributes and parameters less the receiver,
-//! and the method, with the same documentation, a one-line call of it. The code is the same; its statements sit one
-//! level of indentation less deep, which is four bytes on each of a body's thousands of
-//! lines (about 8 % of a seven-joint arm's module).
+//! and the method, with the same documentation, a one-line call of it. The code is the
+//! same; its statements sit one level of indentation less deep, which is four bytes on
+//! each of a body's thousands of lines (6–7 % of a seven-joint arm's module).
 
 use proc_macro2::{Delimiter, Group, TokenStream, TokenTree};
 use quote::{format_ident, quote};
