@@ -32,7 +32,7 @@ pub(super) fn hoist(methods: TokenStream) -> Result<(TokenStream, TokenStream), 
             .iter()
             .filter_map(|item| match item {
                 syn::ImplItem::Fn(f) if movable.contains(&f.sig.ident.to_string()) => {
-                    let body = f.block.to_token_stream_of_stmts();
+                    let body = statements(&f.block);
                     rewrite(body, &movable).map(|_| f.sig.ident.to_string())
                 }
                 _ => None,
@@ -56,7 +56,7 @@ pub(super) fn hoist(methods: TokenStream) -> Result<(TokenStream, TokenStream), 
             continue;
         }
         let (names, types) = params(&f.sig).expect("a candidate's parameters are names");
-        let body = rewrite(f.block.to_token_stream_of_stmts(), &movable)
+        let body = rewrite(statements(&f.block), &movable)
             .expect("a kept method's body only calls kept methods");
         let attrs = &f.attrs;
         let output = &f.sig.output;
@@ -161,15 +161,9 @@ fn rewrite(tokens: TokenStream, movable: &BTreeSet<String>) -> Option<TokenStrea
 }
 
 /// The statements of a block, without its braces.
-trait Stmts {
-    fn to_token_stream_of_stmts(&self) -> TokenStream;
-}
-
-impl Stmts for syn::Block {
-    fn to_token_stream_of_stmts(&self) -> TokenStream {
-        let stmts = &self.stmts;
-        quote!(#(#stmts)*)
-    }
+fn statements(block: &syn::Block) -> TokenStream {
+    let stmts = &block.stmts;
+    quote!(#(#stmts)*)
 }
 
 #[cfg(test)]
