@@ -307,6 +307,37 @@ impl VarNames {
     }
 }
 
+/// Which functions of `eldyn_runtime::math` the emitted functions call.
+#[derive(Clone, Copy, Debug, Default)]
+struct MathUses {
+    sin: bool,
+    cos: bool,
+    sqrt: bool,
+    signum0: bool,
+    mul_add: bool,
+    sin_cos: bool,
+}
+
+impl MathUses {
+    /// The module's `use` of them, in this order; nothing when none is called.
+    fn import(&self) -> TokenStream {
+        let all = [
+            (self.sin, quote!(sin)),
+            (self.cos, quote!(cos)),
+            (self.sqrt, quote!(sqrt)),
+            (self.signum0, quote!(signum0)),
+            (self.mul_add, quote!(mul_add)),
+            (self.sin_cos, quote!(sin_cos)),
+        ];
+        let used: Vec<&TokenStream> = all.iter().filter(|(u, _)| *u).map(|(_, f)| f).collect();
+        if used.is_empty() {
+            TokenStream::new()
+        } else {
+            quote!(use ::eldyn_runtime::math::{#(#used),*};)
+        }
+    }
+}
+
 /// The body of a function computing `outputs`: local bindings of the inputs it reads,
 /// one `let` per scheduled operation, and the output operands as tokens.
 struct Body {
@@ -904,7 +935,7 @@ fn emit_with(
     }
 
     let mut fns = TokenStream::new();
-    let mut math = (false, false, false, false, false, false);
+    let mut math = MathUses::default();
     let mut ops: Operations = Vec::new();
     let mut arithmetic: Operations = Vec::new();
     let solve = model.symmetric_mass.then(|| {
@@ -912,11 +943,11 @@ fn emit_with(
         solve::emit(n, &nz)
     });
     let mut track = |name: &'static str, b: &Body| {
-        math.0 |= b.uses_sin;
-        math.1 |= b.uses_cos;
-        math.2 |= b.uses_sqrt;
-        math.4 |= b.uses_sin_cos;
-        math.5 |= b.uses_mul_add;
+        math.sin |= b.uses_sin;
+        math.cos |= b.uses_cos;
+        math.sqrt |= b.uses_sqrt;
+        math.sin_cos |= b.uses_sin_cos;
+        math.mul_add |= b.uses_mul_add;
         ops.push((name, b.ops));
         arithmetic.push((name, b.arithmetic));
     };
@@ -1260,7 +1291,7 @@ fn emit_with(
         for (b, name) in r.bodies.iter().zip(&r.names) {
             track(name, b);
         }
-        math.3 |= r.uses_sign;
+        math.signum0 |= r.uses_sign;
         (r.items, r.imp)
     };
 
@@ -1273,30 +1304,7 @@ fn emit_with(
         arithmetic.insert(at, ("solve_mass", s.ops));
     }
 
-    let mut math_fns = Vec::new();
-    if math.0 {
-        math_fns.push(quote!(sin));
-    }
-    if math.1 {
-        math_fns.push(quote!(cos));
-    }
-    if math.2 {
-        math_fns.push(quote!(sqrt));
-    }
-    if math.3 {
-        math_fns.push(quote!(signum0));
-    }
-    if math.5 {
-        math_fns.push(quote!(mul_add));
-    }
-    if math.4 {
-        math_fns.push(quote!(sin_cos));
-    }
-    let math_use = if math_fns.is_empty() {
-        TokenStream::new()
-    } else {
-        quote!(use ::eldyn_runtime::math::{#(#math_fns),*};)
-    };
+    let math_use = math.import();
     let bounds_item = match bounds {
         Some(b) => bounds_tokens(b)?,
         None => TokenStream::new(),
