@@ -319,6 +319,16 @@ struct MathUses {
 }
 
 impl MathUses {
+    /// Adds the functions `other` calls.
+    fn include(&mut self, other: MathUses) {
+        self.sin |= other.sin;
+        self.cos |= other.cos;
+        self.sqrt |= other.sqrt;
+        self.signum0 |= other.signum0;
+        self.mul_add |= other.mul_add;
+        self.sin_cos |= other.sin_cos;
+    }
+
     /// The module's `use` of them, in this order; nothing when none is called.
     fn import(&self) -> TokenStream {
         let all = [
@@ -344,11 +354,7 @@ struct Body {
     stmts: TokenStream,
     outputs: Vec<TokenStream>,
     uses: Vec<bool>,
-    uses_sin: bool,
-    uses_cos: bool,
-    uses_sqrt: bool,
-    uses_sin_cos: bool,
-    uses_mul_add: bool,
+    math: MathUses,
     ops: usize,
     arithmetic: usize,
 }
@@ -378,7 +384,7 @@ fn fusable(op: &Op, uses: usize, dynamic: bool) -> bool {
 fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Result<Body, String> {
     let sched = Schedule::new(graph, outputs);
     let mut uses = vec![false; graph.vars().len()];
-    let (mut uses_sin, mut uses_cos, mut uses_sqrt) = (false, false, false);
+    let mut math = MathUses::default();
     // The module constant of each operation on the parameters alone that is written
     // there: every such one but a `sin`, `cos` or `sqrt` (not `const`), one whose
     // emission takes more than one statement, and those that read either.
@@ -466,8 +472,6 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             }
             Ok(v)
         };
-    let mut uses_mul_add = false;
-    let mut uses_sin_cos = false;
     let mut stmts = TokenStream::new();
     let mut tail = None;
     // Additions, subtractions, multiplications and divisions as emitted, in the operations
@@ -484,7 +488,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 }
                 continue;
             }
-            uses_sin_cos = true;
+            math.sin_cos = true;
             let x = operand(o, &mut uses)?;
             let (t, u) = (next_local(&mut locals), next_local(&mut locals));
             spelled.borrow_mut()[i] = Some(quote!(#t));
@@ -597,7 +601,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 }
                 let (mut prefix, mut acc) = chain::sum(&t, &parts);
                 for (k, (neg, a, b, _)) in fma.enumerate() {
-                    uses_mul_add = true;
+                    math.mul_add = true;
                     let a = if neg { quote!(-#a) } else { a };
                     let nested = quote!(mul_add(#a, #b, #acc));
                     // Nested while the statement fits on a line; then the sum so far (a
@@ -619,17 +623,17 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
                 chain::product(&t, &n, &d)
             }
             Op::Sin(o) => {
-                uses_sin = true;
+                math.sin = true;
                 let x = operand(o, &mut uses)?;
                 (TokenStream::new(), quote!(sin(#x)))
             }
             Op::Cos(o) => {
-                uses_cos = true;
+                math.cos = true;
                 let x = operand(o, &mut uses)?;
                 (TokenStream::new(), quote!(cos(#x)))
             }
             Op::Sqrt(o) => {
-                uses_sqrt = true;
+                math.sqrt = true;
                 let x = operand(o, &mut uses)?;
                 (TokenStream::new(), quote!(sqrt(#x)))
             }
@@ -655,11 +659,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
             stmts,
             outputs: vec![rhs],
             uses,
-            uses_sin,
-            uses_cos,
-            uses_sqrt,
-            uses_sin_cos,
-            uses_mul_add,
+            math,
             ops: sched.ops.len(),
             arithmetic,
         });
@@ -673,11 +673,7 @@ fn body(graph: &Graph, names: &VarNames, outputs: &[NodeId], what: &str) -> Resu
         stmts,
         outputs: outs,
         uses,
-        uses_sin,
-        uses_cos,
-        uses_sqrt,
-        uses_sin_cos,
-        uses_mul_add,
+        math,
         ops: sched.ops.len(),
         arithmetic,
     })
@@ -741,11 +737,7 @@ fn kinetic_form(graph: &Graph, model: &Model, names: &VarNames) -> Body {
         stmts,
         outputs: vec![rhs],
         uses,
-        uses_sin: false,
-        uses_cos: false,
-        uses_sqrt: false,
-        uses_sin_cos: false,
-        uses_mul_add: false,
+        math: MathUses::default(),
         ops: if terms == 0 { 0 } else { terms + 1 },
         arithmetic: if terms == 0 {
             0
@@ -943,11 +935,7 @@ fn emit_with(
         solve::emit(n, &nz)
     });
     let mut track = |name: &'static str, b: &Body| {
-        math.sin |= b.uses_sin;
-        math.cos |= b.uses_cos;
-        math.sqrt |= b.uses_sqrt;
-        math.sin_cos |= b.uses_sin_cos;
-        math.mul_add |= b.uses_mul_add;
+        math.include(b.math);
         ops.push((name, b.ops));
         arithmetic.push((name, b.arithmetic));
     };
