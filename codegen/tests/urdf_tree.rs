@@ -143,6 +143,36 @@ fn axis_defaults_normalisation_limits_and_massless_links() {
     assert_eq!(t.gravity, [0.0, 0.0, -9.81]);
 }
 
+/// An axis is a direction: written at any scale it names the same joint. Squaring the
+/// components of `0 0 1e-300` underflows to zero and of `0 1e200 1e200` overflows, so the
+/// frontend normalises by the largest component first; these read like `0 0 1` and
+/// `0 1 1`, and `0 0 0` is still an error.
+#[test]
+fn axes_written_very_small_or_very_large_are_normalised() {
+    let with_axis =
+        |xyz: &str| MINIMAL.replace(r#"<axis xyz="0 3 4"/>"#, &format!(r#"<axis xyz="{xyz}"/>"#));
+    for (xyz, unit) in [
+        ("0 0 1e-300", [0.0, 0.0, 1.0]),
+        ("0 0 -5e-324", [0.0, 0.0, -1.0]),
+        ("0 3e-200 4e-200", [0.0, 0.6, 0.8]),
+        ("0 1e200 1e200", [0.0, 0.5f64.sqrt(), 0.5f64.sqrt()]),
+        ("0 0 1e308", [0.0, 0.0, 1.0]),
+    ] {
+        let t = parse_urdf(&with_axis(xyz), "scaled.urdf").unwrap_or_else(|e| panic!("{xyz}: {e}"));
+        let axis = t.bodies[1].joint.axis;
+        for k in 0..3 {
+            assert!(
+                close(axis[k], unit[k]),
+                "{xyz}: axis {axis:?}, expected {unit:?}"
+            );
+        }
+    }
+    let err = parse_urdf(&with_axis("0 0 0"), "zero.urdf")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("axis must be non-zero"), "{err}");
+}
+
 #[test]
 fn urdf_rs_default_axis_is_checked() {
     // What urdf-rs 0.9 itself does with a missing <axis>: the frontend does

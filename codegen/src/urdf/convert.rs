@@ -222,12 +222,12 @@ pub(crate) fn to_tree(src: &Source, raw: &RawIndex, robot: &urdf_rs::Robot) -> R
         } else {
             [1.0, 0.0, 0.0]
         };
-        let norm = axis.iter().map(|x| x * x).sum::<f64>().sqrt();
         let axis = if kind == JointSpecKind::Fixed {
-            [1.0, 0.0, 0.0]
-        } else if norm > 0.0 && norm.is_finite() {
-            [axis[0] / norm, axis[1] / norm, axis[2] / norm]
+            Some([1.0, 0.0, 0.0])
         } else {
+            unit(axis)
+        };
+        let Some(axis) = axis else {
             let node = rj.axis.unwrap_or(rj.node);
             return Err(src.error(
                 node,
@@ -350,4 +350,22 @@ pub(crate) fn to_tree(src: &Source, raw: &RawIndex, robot: &urdf_rs::Robot) -> R
     builder
         .build()
         .map_err(|e| src.error(raw.robot, &robot_element, "<robot>", e.message))
+}
+
+/// `v / |v|`, or `None` for the zero vector. An axis written very small (`0 0 1e-300`) or
+/// very large (`0 0 1e200`) is first divided by its largest component, so that it is
+/// normalised like `0 0 1` instead of its squares underflowing to zero or overflowing;
+/// any other axis is divided by its norm directly, as every URDF reader does.
+fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
+    let scale = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if !(scale > 0.0 && scale.is_finite()) {
+        return None;
+    }
+    let s = if (1e-150..=1e150).contains(&scale) {
+        v
+    } else {
+        v.map(|x| x / scale)
+    };
+    let norm = s.iter().map(|x| x * x).sum::<f64>().sqrt();
+    Some(s.map(|x| x / norm))
 }
