@@ -125,6 +125,54 @@ fn mass_matrix_that_is_not_positive_definite() {
     assert!(e.contains("not positive definite"), "{e}");
 }
 
+/// A one-coordinate model with M(q) = `mass` and the coordinate declared by `coordinate`.
+fn with_mass(coordinate: &str, mass: &str) -> String {
+    format!(
+        "name = \"x\"\npotential = \"0\"\n[[coordinates]]\nname = \"q\"\n{coordinate}\n\
+         [mass]\nq.q = \"{mass}\"\n"
+    )
+}
+
+/// M = 1 + 2 cos q is 3 at q = 0 and −1 at q = π: not a mechanical model. The check
+/// samples the coordinate's range beyond the reference configuration, so the error names a
+/// configuration where M is indefinite; within limits where M stays positive (cos q > −½
+/// for |q| < 2π/3), the same model is accepted.
+#[test]
+fn mass_matrix_indefinite_away_from_the_reference_configuration() {
+    let load = |coord: &str, mass: &str| {
+        eldyn_codegen::lagrangian::load("x.toml", &with_mass(coord, mass)).map(|_| ())
+    };
+    let e = load("type = \"revolute\"", "1 + 2*cos(q)")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("x.toml: `mass`: M(q) is not positive definite at q = ["),
+        "{e}"
+    );
+    let q: f64 = e
+        .split("q = [")
+        .nth(1)
+        .and_then(|r| r.split(']').next())
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("no configuration in {e}"));
+    assert!(
+        1.0 + 2.0 * q.cos() <= 0.0,
+        "M({q}) = {} is positive: {e}",
+        1.0 + 2.0 * q.cos()
+    );
+    // The same error on every run: the samples come from a fixed seed.
+    let again = load("type = \"revolute\"", "1 + 2*cos(q)")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, again);
+    load("type = \"revolute\"\nlimits = [-2.0, 2.0]", "1 + 2*cos(q)").unwrap();
+    // Limits that reach past 2π/3 bring the indefinite configurations back.
+    assert!(load("type = \"revolute\"\nlimits = [-1.0, 3.0]", "1 + 2*cos(q)").is_err());
+    // A displacement without limits has no range to sample: checked at q = 0 only.
+    load("type = \"prismatic\"", "1 - q^2").unwrap();
+    assert!(load("type = \"prismatic\"\nlimits = [-2.0, 2.0]", "1 - q^2").is_err());
+}
+
 #[test]
 fn toml_syntax_errors_are_located() {
     let e = eldyn_codegen::lagrangian::load("x.toml", "potential = \n").unwrap_err();

@@ -261,11 +261,12 @@ fn oversized_descriptions_are_refused_with_the_limit() {
         "{}",
         &e[..300]
     );
-    // Many distinct terms (like terms collected first: `q + q + …` would be one term).
+    // Many distinct terms (like terms collected first: `q + q + …` would be one term),
+    // with M = 8000 + Σ cos(kq) ≥ 1 positive at every q.
     let terms: Vec<String> = (1..8000).map(|k| format!("cos({k}*q)")).collect();
     let e = refused(
         "terms.toml",
-        &lagrangian(&format!("2 + {}", terms.join(" + "))),
+        &lagrangian(&format!("8000 + {}", terms.join(" + "))),
     );
     assert!(
         e.contains(&format!("more than the limit of {MAX_TERMS}")),

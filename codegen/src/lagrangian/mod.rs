@@ -580,11 +580,17 @@ pub(crate) fn file_stem(file: &str) -> String {
     base.split('.').next().unwrap_or(base).to_string()
 }
 
-/// Rejects models whose M is not positive definite at a reference configuration (q = 0, or
-/// the middle of the limits).
+/// Configurations sampled beside the reference one when M is checked.
+const DEFINITENESS_SAMPLES: usize = 256;
+
+/// Rejects models whose M is not positive definite at the reference configuration (q = 0,
+/// or the middle of the limits) or at any of [`DEFINITENESS_SAMPLES`] configurations drawn
+/// from the coordinates' range: the limits where given, a full turn [−π, π] for an angle
+/// without limits; a displacement or generic coordinate without limits stays at its
+/// reference value (no range can be assumed for it). The draws come from a fixed seed, so
+/// the check and its message are the same on every run.
 fn check_positive_definite(model: &Model) -> Result<(), String> {
-    let n = model.dof();
-    let q: Vec<f64> = model
+    let reference: Vec<f64> = model
         .coordinates
         .iter()
         .map(|c| match c.limits {
@@ -592,8 +598,44 @@ fn check_positive_definite(model: &Model) -> Result<(), String> {
             _ => 0.0,
         })
         .collect();
-    let vars = model.assignment(&q, &vec![0.0; n]);
+    let ranges: Vec<Option<(f64, f64)>> = model
+        .coordinates
+        .iter()
+        .map(|c| match (c.limits, c.kind) {
+            (Some((lo, hi)), _) => Some((lo, hi)),
+            (None, CoordinateKind::Revolute) => {
+                Some((-core::f64::consts::PI, core::f64::consts::PI))
+            }
+            (None, _) => None,
+        })
+        .collect();
     let mut ev = crate::expr::Evaluator::new(&model.graph, &model.mass);
+    definite_at(model, &mut ev, &reference)?;
+    if ranges.iter().all(Option::is_none) {
+        return Ok(());
+    }
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..DEFINITENESS_SAMPLES {
+        let q: Vec<f64> = ranges
+            .iter()
+            .zip(&reference)
+            .map(|(r, &q0)| r.map_or(q0, |(lo, hi)| lo + (hi - lo) * uniform()))
+            .collect();
+        definite_at(model, &mut ev, &q)?;
+    }
+    Ok(())
+}
+
+/// Whether the symmetric part of M(q) is finite and positive definite at `q` (Cholesky).
+fn definite_at(model: &Model, ev: &mut crate::expr::Evaluator, q: &[f64]) -> Result<(), String> {
+    let n = model.dof();
+    let vars = model.assignment(q, &vec![0.0; n]);
     let m = ev.eval(&model.graph, &vars);
     // The symmetric part: xᵀMx > 0 for all x ≠ 0 whether or not M is symmetric.
     let m: Vec<f64> = (0..n * n)
@@ -602,7 +644,6 @@ fn check_positive_definite(model: &Model) -> Result<(), String> {
     if let Some(bad) = m.iter().position(|x| !x.is_finite()) {
         return Err(format!("M(q) is not finite at q = {q:?} (entry {bad})"));
     }
-    // Cholesky.
     let mut l = vec![0.0; n * n];
     for j in 0..n {
         let mut d = m[j * n + j];
