@@ -548,11 +548,28 @@ impl Builder {
                     && model.dof() <= BUILD_TIME_BOUNDS_MAX_DOF
                     && model.explicit_coriolis.is_none() =>
             {
-                Some(crate::bounds::compute_bounds(
+                let b = crate::bounds::compute_bounds(
                     &model,
                     &dynamics,
                     &crate::bounds::BoundsOptions::default(),
-                ))
+                );
+                // A sampled λmin at or below zero is a configuration where M is not
+                // positive definite (a massless coordinate makes it exactly 0, which the
+                // model's own warning reports): the loader's samples missed it.
+                if let Some(l) = b.tight.lambda_min.sampled().filter(|&l| l <= 0.0) {
+                    if model.massless_coordinates().is_empty() {
+                        return Err(Diagnostic::new(
+                            display,
+                            format!(
+                                "M(q) is not positive definite over the domain: its smallest \
+                                 eigenvalue is {l:e} at a configuration the bounds search \
+                                 sampled (Property 4.1 fails)"
+                            ),
+                        )
+                        .with_key("mass"));
+                    }
+                }
+                Some(b)
             }
             _ => None,
         };

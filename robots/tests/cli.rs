@@ -780,6 +780,52 @@ fn bounds_write_stores_the_constants_beside_the_description() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// M(q) = 1 − 1.0001 sin²⁵⁶q is positive but at q within about 9e-4 of ±π/2, where it
+/// reaches −1e-4: a region narrow enough to pass between the loader's sampled
+/// configurations, and not between the bounds search's. `eldyn bounds` warns that
+/// Property 4.1 fails and `--write` stores nothing; over parameter ranges that let M
+/// change sign (the pendulum's J from −1 to 2) the warning names the ranges.
+#[test]
+fn bounds_warn_when_m_is_not_positive_definite_over_the_domain() {
+    let dir = std::env::temp_dir().join(format!("eldyn-cli-indefinite-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("narrow.toml");
+    std::fs::write(
+        &file,
+        "name = \"narrow\"\npotential = \"0\"\n[[coordinates]]\nname = \"q\"\n\
+         type = \"revolute\"\n[mass]\nq.q = \"1 - 1.0001*(sin(q)^64)^4\"\n",
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    let out = eldyn(&["bounds", path, "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("M(q) is not positive definite over the domain: its smallest eigenvalue is -"),
+        "{err}"
+    );
+    let v = json(&out);
+    let lmin = num(&v["tight"]["lambda_min"]["sampled"]);
+    assert!((lmin + 1e-4).abs() < 1e-9, "sampled λmin {lmin}");
+    let out = eldyn(&["bounds", path, "--write"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("nothing is written"), "{err}");
+    assert!(!dir.join("narrow.bounds.toml").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let out = eldyn(&["bounds", "pendulum", "--param", "J=-1:2"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("not positive definite over the domain and the parameter ranges")
+            && err.contains("the ranges of --param"),
+        "{err}"
+    );
+    let out = eldyn(&["bounds", "pendulum", "--param", "J=0.5:2"]);
+    assert!(out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+}
+
 /// Explicit-form models are bounded from the matrices they give: cᵢⱼₖ = ∂C̄_kj/∂q̇ᵢ,
 /// ∂M̄/∂q, and the eigenvalues of the symmetric part M̄* of a non-symmetric M̄ (10) of
 /// Moreno-Valenzuela et al. By hand for the CITEDI arm (53)–(54): β = n(θ1 + 2θ2),

@@ -123,3 +123,28 @@ fn a_coordinate_that_moves_no_mass_is_a_warning_of_every_build() {
     assert!(again.written.is_empty(), "{:?}", again.written);
     assert_eq!(again.warnings, first.warnings);
 }
+
+/// M(q) = 1 − 1.0001 sin²⁵⁶q is negative only within about 9e-4 of q = ±π/2, between the
+/// configurations the loader samples; the bounds the build computes sample it there, and
+/// the build fails with a located diagnostic instead of emitting a λmin below zero.
+#[test]
+fn a_mass_matrix_indefinite_in_a_narrow_region_fails_the_build() {
+    let (dir, out) = scratch("indefinite");
+    std::fs::write(
+        dir.join("narrow.toml"),
+        "name = \"narrow\"\npotential = \"0\"\n[[coordinates]]\nname = \"q\"\n\
+         type = \"revolute\"\n[mass]\nq.q = \"1 - 1.0001*(sin(q)^64)^4\"\n",
+    )
+    .unwrap();
+    let errors = generate_dir(&dir, &out, "descriptions").unwrap_err();
+    let text: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
+    assert_eq!(text.len(), 1, "{text:?}");
+    assert!(
+        text[0].starts_with(
+            "descriptions/narrow.toml: `mass`: M(q) is not positive definite over the domain"
+        ),
+        "{}",
+        text[0]
+    );
+    assert!(!out.join("robots.rs").exists(), "no index after a failure");
+}

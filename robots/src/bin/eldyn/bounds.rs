@@ -212,6 +212,35 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     if show && start.elapsed().as_secs_f64() > 0.5 {
         eprintln!();
     }
+    // A sampled λmin below zero is a configuration (and parameter values) where M is not
+    // positive definite: Property 4.1 fails, and every constant or gain condition that
+    // divides by λmin is void. The loader checks M at sampled configurations too, but a
+    // narrow region can slip between its samples and not between the search's.
+    let indefinite = b
+        .tight
+        .lambda_min
+        .sampled()
+        .filter(|&l| l <= 0.0)
+        .filter(|_| model.massless_coordinates().is_empty());
+    if let Some(l) = indefinite {
+        let (over, check) = if options.parameters.is_empty() {
+            ("", "the description's [mass] entries and limits")
+        } else {
+            (" and the parameter ranges", "the ranges of --param")
+        };
+        eprintln!(
+            "warning: {display}: M(q) is not positive definite over the domain{over}: its \
+             smallest eigenvalue is {l:e} at a sampled configuration. Property 4.1 \
+             (λmin{{M}} > 0) fails, so the constants and gain conditions that use λmin do not \
+             apply; check {check}."
+        );
+        if write {
+            return Err(CliError(format!(
+                "{display}: --write would store a λmin of {l:e}; the build's BOUNDS must \
+                 satisfy Property 4.1, so nothing is written"
+            )));
+        }
+    }
     if write {
         let provenance = Provenance {
             description: path
