@@ -553,21 +553,18 @@ impl Builder {
                     &dynamics,
                     &crate::bounds::BoundsOptions::default(),
                 );
-                // A sampled λmin at or below zero is a configuration where M is not
-                // positive definite (a massless coordinate makes it exactly 0, which the
-                // model's own warning reports): the loader's samples missed it.
-                if let Some(l) = b.tight.lambda_min.sampled().filter(|&l| l <= 0.0) {
-                    if model.massless_coordinates().is_empty() {
-                        return Err(Diagnostic::new(
-                            display,
-                            format!(
-                                "M(q) is not positive definite over the domain: its smallest \
-                                 eigenvalue is {l:e} at a configuration the bounds search \
-                                 sampled (Property 4.1 fails)"
-                            ),
-                        )
-                        .with_key("mass"));
-                    }
+                // The search sampled a configuration where M is not positive definite,
+                // in a region the loader's samples missed.
+                if let Some(l) = crate::bounds::indefinite_lambda_min(&model, &b) {
+                    return Err(Diagnostic::new(
+                        display,
+                        format!(
+                            "M(q) is not positive definite over the domain: its smallest \
+                             eigenvalue is {l:e} at a configuration the bounds search \
+                             sampled (Property 4.1 fails)"
+                        ),
+                    )
+                    .with_key("mass"));
                 }
                 Some(b)
             }

@@ -824,6 +824,17 @@ fn bounds_warn_when_m_is_not_positive_definite_over_the_domain() {
     let out = eldyn(&["bounds", "pendulum", "--param", "J=0.5:2"]);
     assert!(out.status.success());
     assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+    // A tree's M is positive semidefinite by construction, but not over a mass range that
+    // crosses zero; over its own values the URDF Pelican warns of nothing.
+    let out = eldyn(&["bounds", "pelican_urdf", "--param", "link2_mass=-3:3"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("not positive definite over the domain and the parameter ranges"),
+        "{err}"
+    );
+    let out = eldyn(&["bounds", "pelican_urdf"]);
+    assert!(out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
 }
 
 /// Explicit-form models are bounded from the matrices they give: cᵢⱼₖ = ∂C̄_kj/∂q̇ᵢ,

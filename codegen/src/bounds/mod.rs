@@ -133,6 +133,26 @@ pub fn compute_bounds(model: &Model, dynamics: &Dynamics, options: &BoundsOption
     compute_bounds_with_progress(model, dynamics, options, &mut |_, _| {})
 }
 
+/// The smallest eigenvalue of M the search sampled, when it shows that M(q) is not
+/// positive definite somewhere in the domain (Property 4.1 fails); `None` otherwise.
+///
+/// For a model written as a Lagrangian, any sampled λmin ≤ 0 is such a configuration (the
+/// loader rejects the same at the configurations it samples). The M of a tree is positive
+/// semidefinite by construction, so there only a value below round-off counts
+/// (−1e-12 of λmax): a tree whose M is singular at some configuration, or which has a
+/// coordinate that moves no mass (λmin exactly 0, with a warning of its own), is not
+/// indefinite. Over parameter ranges (`--param`) that let a mass change sign, it is.
+pub fn indefinite_lambda_min(model: &Model, bounds: &Bounds) -> Option<f64> {
+    let l = bounds.tight.lambda_min.sampled()?;
+    let indefinite = if model.tree.is_some() {
+        let scale = bounds.tight.lambda_max.sampled().map_or(1.0, f64::abs);
+        l < -1e-12 * scale
+    } else {
+        l <= 0.0
+    };
+    indefinite.then_some(l)
+}
+
 #[cfg(test)]
 mod tests {
     use super::objectives::Ctx;

@@ -212,17 +212,11 @@ pub fn bounds(args: &Args) -> Result<(), CliError> {
     if show && start.elapsed().as_secs_f64() > 0.5 {
         eprintln!();
     }
-    // A sampled λmin below zero is a configuration (and parameter values) where M is not
-    // positive definite: Property 4.1 fails, and every constant or gain condition that
+    // A sampled λmin at or below zero is a configuration (and parameter values) where M is
+    // not positive definite: Property 4.1 fails, and every constant or gain condition that
     // divides by λmin is void. The loader checks M at sampled configurations too, but a
     // narrow region can slip between its samples and not between the search's.
-    let indefinite = b
-        .tight
-        .lambda_min
-        .sampled()
-        .filter(|&l| l <= 0.0)
-        .filter(|_| model.massless_coordinates().is_empty());
-    if let Some(l) = indefinite {
+    if let Some(l) = eldyn_codegen::bounds::indefinite_lambda_min(&model, &b) {
         let (over, check) = if options.parameters.is_empty() {
             ("", "the description's [mass] entries and limits")
         } else {
