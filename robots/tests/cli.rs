@@ -780,7 +780,7 @@ fn bounds_write_stores_the_constants_beside_the_description() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// M(q) = 1 − 1.0001 sin²⁵⁶q is positive but at q within about 9e-4 of ±π/2, where it
+/// M(q) = 1 − 1.0001 sin²⁵⁶q is positive except within about 9e-4 of q = ±π/2, where it
 /// reaches −1e-4: a region narrow enough to pass between the loader's sampled
 /// configurations, and not between the bounds search's. `eldyn bounds` warns that
 /// Property 4.1 fails and `--write` stores nothing; over parameter ranges that let M
