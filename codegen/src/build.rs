@@ -539,6 +539,17 @@ impl Builder {
                     )
                     .with_key("domain"));
                 }
+                if let Some(l) = crate::bounds::indefinite_lambda_min(&model, &s.bounds) {
+                    return Err(Diagnostic::new(
+                        &bounds_display,
+                        format!(
+                            "λmin{{M}} is stored as {l:e}: M(q) is not positive definite over \
+                             the domain (Property 4.1 fails); correct `{display}` and run \
+                             `eldyn bounds --write` again"
+                        ),
+                    )
+                    .with_key("tight.lambda_min"));
+                }
                 Some(s.bounds)
             }
             Lookup::Missing

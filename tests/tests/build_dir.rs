@@ -148,3 +148,36 @@ fn a_mass_matrix_indefinite_in_a_narrow_region_fails_the_build() {
     );
     assert!(!out.join("robots.rs").exists(), "no index after a failure");
 }
+
+/// A stored `.bounds.toml` whose λmin is not positive (edited by hand, or written before
+/// `eldyn bounds --write` refused such values) is not emitted as BOUNDS: the build fails on
+/// the stored file's key.
+#[test]
+fn a_stored_lambda_min_that_is_not_positive_fails_the_build() {
+    let (dir, out) = scratch("stored-indefinite");
+    std::fs::copy(description("pendulum.toml"), dir.join("pendulum.toml")).unwrap();
+    let stored = std::fs::read_to_string(description("pendulum.bounds.toml")).unwrap();
+    let line = "lambda_min = { certified = 0.9999999999999999, sampled = 1.0 }";
+    assert!(
+        stored.contains(line),
+        "the committed file changed: {stored}"
+    );
+    std::fs::write(
+        dir.join("pendulum.bounds.toml"),
+        stored.replace(line, "lambda_min = { certified = -1.5, sampled = -1.0 }"),
+    )
+    .unwrap();
+    let errors = generate_dir(&dir, &out, "descriptions").unwrap_err();
+    let text: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
+    assert_eq!(text.len(), 1, "{text:?}");
+    assert!(
+        text[0].starts_with(
+            "descriptions/pendulum.bounds.toml: `tight.lambda_min`: λmin{M} is stored as -1e0"
+        ),
+        "{}",
+        text[0]
+    );
+    // The committed file itself builds.
+    std::fs::write(dir.join("pendulum.bounds.toml"), &stored).unwrap();
+    generate_dir(&dir, &out, "descriptions").unwrap();
+}
