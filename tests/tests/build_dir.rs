@@ -124,6 +124,14 @@ fn a_coordinate_that_moves_no_mass_is_a_warning_of_every_build() {
     assert_eq!(again.warnings, first.warnings);
 }
 
+/// The one diagnostic of a build of `dir` that must fail, after which no index is written.
+fn the_one_error(dir: &std::path::Path, out: &std::path::Path) -> String {
+    let errors = generate_dir(dir, out, "descriptions").unwrap_err();
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(!out.join("robots.rs").exists(), "no index after a failure");
+    errors[0].to_string()
+}
+
 /// M(q) = 1 − 1.0001 sin²⁵⁶q is negative only within about 9e-4 of q = ±π/2, between the
 /// configurations the loader samples; the bounds the build computes sample it there, and
 /// the build fails with a located diagnostic instead of emitting a λmin below zero.
@@ -136,17 +144,13 @@ fn a_mass_matrix_indefinite_in_a_narrow_region_fails_the_build() {
          type = \"revolute\"\n[mass]\nq.q = \"1 - 1.0001*(sin(q)^64)^4\"\n",
     )
     .unwrap();
-    let errors = generate_dir(&dir, &out, "descriptions").unwrap_err();
-    let text: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
-    assert_eq!(text.len(), 1, "{text:?}");
+    let e = the_one_error(&dir, &out);
     assert!(
-        text[0].starts_with(
+        e.starts_with(
             "descriptions/narrow.toml: `mass`: M(q) is not positive definite over the domain"
         ),
-        "{}",
-        text[0]
+        "{e}"
     );
-    assert!(!out.join("robots.rs").exists(), "no index after a failure");
 }
 
 /// A stored `.bounds.toml` whose λmin is not positive (edited by hand, or written before
@@ -167,15 +171,12 @@ fn a_stored_lambda_min_that_is_not_positive_fails_the_build() {
         stored.replace(line, "lambda_min = { certified = -1.5, sampled = -1.0 }"),
     )
     .unwrap();
-    let errors = generate_dir(&dir, &out, "descriptions").unwrap_err();
-    let text: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
-    assert_eq!(text.len(), 1, "{text:?}");
+    let e = the_one_error(&dir, &out);
     assert!(
-        text[0].starts_with(
+        e.starts_with(
             "descriptions/pendulum.bounds.toml: `tight.lambda_min`: λmin{M} is stored as -1e0"
         ),
-        "{}",
-        text[0]
+        "{e}"
     );
     // The committed file itself builds.
     std::fs::write(dir.join("pendulum.bounds.toml"), &stored).unwrap();
